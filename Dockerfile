@@ -12,6 +12,8 @@ RUN uv sync --frozen --no-dev --no-install-project
 COPY app ./app
 COPY worker ./worker
 COPY solver ./solver
+COPY research ./research
+COPY cli ./cli
 RUN uv sync --frozen --no-dev
 
 FROM python:3.11-slim
@@ -28,6 +30,8 @@ COPY --from=build /opt/venv /opt/venv
 COPY app ./app
 COPY worker ./worker
 COPY solver ./solver
+COPY research ./research
+COPY cli ./cli
 COPY migrations ./migrations
 COPY alembic.ini ./
 RUN mkdir -p var && chown coroflow:coroflow var

@@ -35,8 +35,8 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from solver.axisym import grid_study as gs  # noqa: E402
-from solver.axisym.validation_cases import stenosis_case  # noqa: E402
+from research import axisym_grid_study as gs  # noqa: E402
+from research.axisym_validation_cases import stenosis_case  # noqa: E402
 from solver.rheology import default_model  # noqa: E402
 from solver.units import ML_TO_M3, MMHG_TO_PA  # noqa: E402
 

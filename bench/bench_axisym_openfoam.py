@@ -403,7 +403,7 @@ def _sections_for(
 def varghese_case(
     scale: int = 1, reynolds: float = 500.0
 ) -> tuple[FoamCase, dict[str, float], float, float]:
-    from solver.axisym.validation_cases import varghese_flow, varghese_geometry
+    from research.axisym_validation_cases import varghese_flow, varghese_geometry
 
     d0, mu, rho = 0.004, 0.0035, 1060.0
     g = varghese_geometry(d0)
@@ -428,7 +428,7 @@ def stenosis_bench_case(
     scale: int = 1, flow_ml_s: float = 1.5
 ) -> tuple[FoamCase, dict[str, float], float, float]:
     """The coronary bench case of bench_axisym.py (70 % diameter, 10 mm, 3 mm vessel), Newtonian."""
-    from solver.axisym.validation_cases import stenosis_case
+    from research.axisym_validation_cases import stenosis_case
 
     c = stenosis_case(70.0, 10.0, 3.0)
     g = c.geometry
@@ -458,7 +458,7 @@ def fda_case(scale: int = 1) -> tuple[FoamCase, dict[str, float], float, float]:
     """FDA nozzle (sudden expansion, throat Re 500) as three blocks: inlet pipe + cone +
     throat (axis to wall), jet core (axis to r = 2 mm) and annulus (2 to 6 mm) after
     the step at z = 0. Sections at the 17 pressure taps of the PIV files."""
-    from solver.axisym import validation_cases as vc
+    from research import axisym_validation_cases as vc
 
     z_in, z_out = -0.12, 0.20
     rp, rt = vc.FDA_PIPE_DIAMETER_M / 2, vc.FDA_THROAT_DIAMETER_M / 2

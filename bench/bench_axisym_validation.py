@@ -26,8 +26,8 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from research import axisym_validation_cases as vc  # noqa: E402
 from solver.axisym import AxisymSettings, solve_steady  # noqa: E402
-from solver.axisym import validation_cases as vc  # noqa: E402
 from solver.rheology import Newtonian  # noqa: E402
 
 SHARED = REPO.parent / "shared"

@@ -1,4 +1,4 @@
-"""1D arterial network model: data (network), numerics (solver), waveforms, CLI."""
+"""1D arterial network model: data (network), numerics (solver), waveforms (CLI: cli.network)."""
 
 from solver.oned.errors import (
     DivergedError,

@@ -6,10 +6,10 @@ import pytest
 from click.testing import CliRunner
 from sqlalchemy import select
 
-from app.cli import main
 from app.db import session_scope
 from app.models import ApiKey
 from app.settings import get_settings
+from cli.main import main
 
 
 @pytest.fixture

@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from cli.axisym import axisym_cli
 from solver.axisym import (
     AxisymGeometry,
     AxisymSettings,
     SolverDivergedError,
     solve_steady,
 )
-from solver.axisym.cli import axisym_cli
 from solver.geometry import StenosisProfile
 from solver.rheology import default_model
 from solver.units import PA_TO_MMHG

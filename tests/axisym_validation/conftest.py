@@ -13,7 +13,7 @@ FDA_RE500 = SHARED / "reference" / "fda-nozzle" / "sudden-expansion-re500"
 
 @pytest.fixture(scope="session")
 def fda_datasets():
-    from solver.axisym.validation_cases import read_piv_directory
+    from research.axisym_validation_cases import read_piv_directory
 
     if not FDA_RE500.is_dir():
         # The reference data sit beside every checkout (and CI's clone): their absence

@@ -10,7 +10,7 @@ import json
 
 from click.testing import CliRunner
 
-from app.cli import main as coroflow
+from cli.main import main as coroflow
 
 
 class _FakeResult:

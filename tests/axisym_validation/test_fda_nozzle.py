@@ -18,8 +18,8 @@ import math
 import numpy as np
 import pytest
 
+from research import axisym_validation_cases as vc
 from solver.axisym import AxisymSettings, solve_steady
-from solver.axisym import validation_cases as vc
 from solver.rheology import Newtonian
 
 U_THROAT = vc.fda_flow_for_throat_reynolds(500.0) / (math.pi * (vc.FDA_THROAT_DIAMETER_M / 2) ** 2)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from solver.axisym import grid_study as gs
+from research import axisym_grid_study as gs
 
 
 @pytest.mark.parametrize("p", [0.8, 1.0, 2.0, 3.0])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from solver.axisym import validation_cases as vc
+from research import axisym_validation_cases as vc
 
 
 def test_reads_five_labs_with_header_and_blocks(fda_datasets) -> None:

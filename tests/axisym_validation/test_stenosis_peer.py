@@ -16,8 +16,8 @@ from pathlib import Path
 
 import pytest
 
+from research.axisym_validation_cases import stenosis_case
 from solver.axisym import AxisymSettings, solve_steady
-from solver.axisym.validation_cases import stenosis_case
 from solver.rheology import default_model
 
 PEER = json.loads((Path(__file__).parent / "data" / "openfoam_stenosis70.json").read_text())

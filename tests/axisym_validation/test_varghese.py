@@ -23,8 +23,8 @@ from pathlib import Path
 
 import pytest
 
+from research import axisym_validation_cases as vc
 from solver.axisym import AxisymSettings, solve_steady
-from solver.axisym import validation_cases as vc
 from solver.rheology import Newtonian
 
 D0 = 0.004

@@ -13,8 +13,8 @@ import click
 import pytest
 import yaml
 
-from app.cli import main as coroflow_cli
 from app.settings import Settings
+from cli.main import main as coroflow_cli
 
 REPO = Path(__file__).resolve().parents[2]
 PREFIX = "COROFLOW_"

@@ -112,13 +112,13 @@ def stack(pg_url, redis_url, tmp_path_factory) -> Stack:
     procs = []
     try:
         for name, cmd in (
-            ("worker", [sys.executable, "-m", "app.cli", "worker"]),
+            ("worker", [sys.executable, "-m", "cli", "worker"]),
             (
                 "api",
                 [
                     sys.executable,
                     "-m",
-                    "app.cli",
+                    "cli",
                     "serve",
                     "--no-worker",
                     "--no-migrate",

@@ -7,7 +7,7 @@ import json
 
 from click.testing import CliRunner
 
-from solver.oned.cli import network_cli
+from cli.network import network_cli
 
 from .conftest import OPENBF
 

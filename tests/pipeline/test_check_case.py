@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from app.cli import main
+from cli.main import main
 from solver.pipeline import CaseInputError, check_case
 from solver.pipeline.network_setup import base_network
 from solver.spec import CaseSpec

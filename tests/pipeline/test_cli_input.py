@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from app.cli import main
+from cli.main import main
 from solver.spec import EXAMPLE_CASE
 
 

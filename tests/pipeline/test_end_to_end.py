@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from app.cli import main
+from cli.main import main
 from solver.indices import FFR_CUTOFF, IFR_CUTOFF
 from solver.pipeline import (
     run_case,

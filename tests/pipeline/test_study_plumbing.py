@@ -6,7 +6,7 @@ import csv
 import json
 from pathlib import Path
 
-from solver.pipeline.study import SeedStudy, run_study, tag
+from research.seed_study import SeedStudy, run_study, tag
 from tests.pipeline.synthetic_stages import axisym_stage, oned_stage
 
 

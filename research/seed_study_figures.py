@@ -5,7 +5,7 @@
 - ``fig9_ifr_vs_severity.png``: iFR vs severity per model;
 - ``fig10_lesion_length.png``: FFR and iFR vs severity for 10 and 30 mm;
 - ``fig11_pressure_drop.png``: mean trans-lesion pressure drop vs severity per model;
-- ``fig3_oned_grid.png`` / ``fig6_axisym_grid.png``: grid studies (:mod:`.grid_studies`).
+- ``fig3_oned_grid.png`` / ``fig6_axisym_grid.png``: grid studies (:mod:`research.grid_studies`).
 """
 
 from __future__ import annotations

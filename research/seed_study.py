@@ -13,7 +13,7 @@ Outputs in OUT/:
 - ``table2_outlet_pressure.csv`` / ``.md``: the 1D pressure handed to the 2D outlet
   (the paper's Table 2), cycle mean at rest and at hyperaemia;
 - ``results/*.json``: one CaseResult per geometry;
-- figures (see :mod:`solver.pipeline.study_figures`).
+- figures (see :mod:`research.seed_study_figures`).
 """
 
 from __future__ import annotations
@@ -185,11 +185,11 @@ def run_study(
         (results_dir / f"{tag(*g)}.json").write_text(json.dumps(res.model_dump(mode="json")))
     write_tables(results, onedst, out_dir)
     if figures:
-        from solver.pipeline.study_figures import study_figures
+        from research.seed_study_figures import study_figures
 
         study_figures(study, results, onedst, out_dir)
     if grid:
-        from solver.pipeline.grid_studies import run_grid_studies
+        from research.grid_studies import run_grid_studies
 
         g = (max(study.severities), min(study.lengths_mm))
         try:

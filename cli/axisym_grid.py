@@ -1,7 +1,8 @@
 """``coroflow axisym grid-study``: mesh-level study of a steady stenosis solve.
 
-Registered on D1's ``axisym_cli`` group by ``solver/axisym/cli.py``:
-``axisym_cli.add_command(grid_study_command)``.
+Registered on the ``axisym_cli`` group by :mod:`cli.axisym`:
+``axisym_cli.add_command(grid_study_command)``. The study itself is research tooling
+(:mod:`research.axisym_grid_study`, :mod:`research.axisym_validation_cases`).
 """
 
 from __future__ import annotations
@@ -105,8 +106,8 @@ def grid_study_command(
     """Run steady solves on several mesh levels; report pressure drop, peak velocity,
     their errors against the finest level, observed order, GCI (Celik et al. 2008)
     and the recommended default level."""
-    from solver.axisym import grid_study as gs
-    from solver.axisym import validation_cases as vc
+    from research import axisym_grid_study as gs
+    from research import axisym_validation_cases as vc
     from solver.rheology import default_model
 
     levels = _levels(levels_text)
@@ -174,7 +175,7 @@ def grid_study_command(
 
 
 def _stenosis_case(severity: float, lesion_length_mm: float, diameter_mm: float, flow_ml_s: float):  # type: ignore[no-untyped-def]
-    from solver.axisym.validation_cases import stenosis_case
+    from research.axisym_validation_cases import stenosis_case
 
     case = stenosis_case(severity, lesion_length_mm, diameter_mm)
     sections = (case.upstream_section_m, case.downstream_section_m)

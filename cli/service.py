@@ -1,4 +1,7 @@
-"""CLI commands of the service: ``coroflow serve | worker | migrate | requeue | keys``."""
+"""CLI commands of the service: ``coroflow serve | worker | migrate | requeue | keys``.
+
+Each command imports the service (settings, database, uvicorn, celery) when it runs.
+"""
 
 from __future__ import annotations
 
@@ -8,8 +11,6 @@ import subprocess
 import sys
 
 import click
-
-from app.settings import get_settings
 
 
 @click.command()
@@ -35,6 +36,7 @@ def serve(
     import uvicorn
 
     from app.migrate import upgrade
+    from app.settings import get_settings
 
     settings = get_settings()
     settings.ensure_local_dirs()
@@ -42,7 +44,7 @@ def serve(
         upgrade(settings.database_url)
     child = None
     if with_worker:
-        child = subprocess.Popen([sys.executable, "-m", "app.cli", "worker", "--beat"])
+        child = subprocess.Popen([sys.executable, "-m", "cli", "worker", "--beat"])
     try:
         click.echo(
             f"coroflow API on http://{host or settings.host}:{port or settings.port} "
@@ -77,6 +79,8 @@ def serve(
 @click.argument("celery_args", nargs=-1, type=click.UNPROCESSED)
 def worker(beat: bool, concurrency: int | None, celery_args: tuple[str, ...]) -> None:
     """Start a Celery worker for case tasks (extra arguments go to `celery worker`)."""
+    from app.settings import get_settings
+
     settings = get_settings()
     from worker.celery_app import celery
 
@@ -98,6 +102,7 @@ def worker(beat: bool, concurrency: int | None, celery_args: tuple[str, ...]) ->
 def migrate(revision: str) -> None:
     """Apply the database migrations (alembic upgrade)."""
     from app.migrate import upgrade
+    from app.settings import get_settings
 
     settings = get_settings()
     settings.ensure_local_dirs()
@@ -112,6 +117,7 @@ def requeue() -> None:
     from app.cases import requeue_stale
     from app.db import session_scope
     from app.queue import CeleryEnqueuer
+    from app.settings import get_settings
 
     settings = get_settings()
     with session_scope(settings.database_url) as session:
@@ -130,6 +136,7 @@ def keys_create(tenant: str) -> None:
     """Issue a key; the token is printed once and cannot be recovered."""
     from app import keys as k
     from app.db import session_scope
+    from app.settings import get_settings
 
     with session_scope(get_settings().database_url) as session:
         issued = k.create_key(session, tenant)
@@ -144,6 +151,7 @@ def keys_revoke(key_id: str) -> None:
     """Revoke a key by its id."""
     from app import keys as k
     from app.db import session_scope
+    from app.settings import get_settings
 
     with session_scope(get_settings().database_url) as session:
         ok = k.revoke_key(session, key_id)
@@ -157,15 +165,10 @@ def keys_list() -> None:
     """List keys (id, tenant, created, revoked); never the secrets."""
     from app import keys as k
     from app.db import session_scope
+    from app.settings import get_settings
 
     with session_scope(get_settings().database_url) as session:
         rows = k.list_keys(session)
     for r in rows:
         revoked = r.revoked_at.isoformat() if r.revoked_at else "active"
         click.echo(f"{r.key_id}\t{r.tenant}\t{r.created_at.isoformat()}\t{revoked}")
-
-
-def register_service_commands(group: click.Group) -> None:
-    """Add the service commands to the top-level group."""
-    for cmd in (serve, worker, migrate, requeue, keys):
-        group.add_command(cmd)

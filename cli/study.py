@@ -1,4 +1,5 @@
-"""``coroflow study ...``: parameter studies of the pipeline (the seed paper's study)."""
+"""``coroflow study ...``: parameter studies of the pipeline (the seed paper's study,
+:mod:`research.seed_study`)."""
 
 from __future__ import annotations
 
@@ -57,7 +58,7 @@ def seed_cmd(
     no_grid: bool,
 ) -> None:
     """Severity {40, 50, 70} % x length {10, 30} mm x the four rheology models."""
-    from solver.pipeline.study import SeedStudy, run_study
+    from research.seed_study import SeedStudy, run_study
 
     study = SeedStudy(
         basis=basis,

@@ -3,7 +3,7 @@
 - 1D (Figure 3): the lesion case at rest with 50, 100 and 150 grid points per
   segment; axial velocity at the lesion throat over the cycle, and the change in FFR.
 - 2D (Figure 6): steady solves of the lesion geometry at the mean hyperaemic flow on
-  successive mesh levels (:func:`solver.axisym.grid_study.run_grid_study`): peak
+  successive mesh levels (:func:`research.axisym_grid_study.run_grid_study`): peak
   velocity and pressure drop against the element count, error against the finest.
 """
 
@@ -73,7 +73,7 @@ def plot_oned_grid(data: dict, path: Path) -> None:
 
 def axisym_grid_study(case: CaseSpec, oned: OneDStage, levels=(0, 1, 2, 3)):
     """Steady Newtonian solves at the mean hyperaemic 2D inflow on each mesh level."""
-    from solver.axisym.grid_study import run_grid_study
+    from research.axisym_grid_study import run_grid_study
     from solver.pipeline.axisym_stage import axisym_geometry
     from solver.rheology import default_model
 
@@ -99,7 +99,7 @@ def run_grid_studies(case: CaseSpec, oned: OneDStage | None, out_dir: Path, echo
         return
     p2 = out_dir / "grid_2d.txt"
     if not p2.exists():
-        from solver.axisym.grid_study import plot_grid_study
+        from research.axisym_grid_study import plot_grid_study
 
         echo("2D grid study ...")
         study = axisym_grid_study(case, oned)

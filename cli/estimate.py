@@ -1,4 +1,5 @@
-"""CLI commands of the clinical pipeline (``coroflow estimate``, ``coroflow study``)."""
+"""``coroflow estimate``: the clinical pipeline on one case file (the solver is imported
+when the command runs)."""
 
 from __future__ import annotations
 
@@ -105,11 +106,3 @@ def estimate_cmd(case_file: Path, out_dir: Path | None, as_json: bool, no_figure
         click.echo(f"warning: {w}")
     if out_dir is not None:
         click.echo(f"written to {out_dir}/")
-
-
-def register_pipeline_commands(group: click.Group) -> None:
-    """Add the pipeline commands to the top-level group."""
-    from solver.pipeline.study_cli import study_cli
-
-    group.add_command(estimate_cmd, name="estimate")
-    group.add_command(study_cli, name="study")

@@ -1,4 +1,7 @@
-"""CLI commands of the 1D network solver (``coroflow network ...``)."""
+"""CLI commands of the 1D network solver (``coroflow network ...``).
+
+numpy, matplotlib and the solver are imported when a command runs.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +10,6 @@ import json
 from pathlib import Path
 
 import click
-import numpy as np
 
 from solver.spec import DEFAULT_HYPERAEMIC_RESISTANCE_RATIO
 from solver.units import PA_TO_MMHG
@@ -28,6 +30,8 @@ def network_cli() -> None:
 def write_outputs(sol, out: Path, plots: bool = True) -> list[Path]:
     """Write the last cycle's waveforms (inlet, mid, outlet of every segment) as CSV
     (SI, one file per quantity, one column per segment@x), a summary JSON and plots."""
+    import numpy as np
+
     out.mkdir(parents=True, exist_ok=True)
     written = []
     columns = []

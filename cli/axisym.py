@@ -12,11 +12,15 @@ from __future__ import annotations
 import csv
 import json
 import math
+from typing import TYPE_CHECKING
 
 import click
-import numpy as np
 
+from cli.axisym_grid import grid_study_command
 from solver.units import M_TO_MM, ML_TO_M3, MM_TO_M, MMHG_TO_PA
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 def _geometry(opts: dict):
@@ -192,6 +196,8 @@ def steady_cmd(flow_ml_s, outlet_pressure_mmhg, **opts) -> None:
 
 def _read_waveform(path: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """CSV with header: t_s, q_ml_s (or q_m3_s), optional p_mmhg (or p_pa)."""
+    import numpy as np
+
     with open(path, newline="") as fh:
         rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
     if len(rows) < 4:
@@ -256,6 +262,8 @@ def transient_cmd(
     **opts,
 ) -> None:
     """Transient solve over cardiac cycles; prints a JSON summary of the last one."""
+    import numpy as np
+
     from solver.axisym import SolverDivergedError, solve_transient
     from solver.rheology import default_model
 
@@ -286,7 +294,5 @@ def transient_cmd(
         raise click.ClickException(str(exc)) from exc
     _emit(res.to_summary(), opts["json_out"])
 
-
-from solver.axisym.cli_grid import grid_study_command  # noqa: E402  (grid study, D2)
 
 axisym_cli.add_command(grid_study_command)
