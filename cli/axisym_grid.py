@@ -174,7 +174,7 @@ def grid_study_command(
         click.echo(f"json: {json_path}")
 
 
-def _stenosis_case(severity: float, lesion_length_mm: float, diameter_mm: float, flow_ml_s: float):  # type: ignore[no-untyped-def]
+def _stenosis_case(severity: float, lesion_length_mm: float, diameter_mm: float, flow_ml_s: float):
     from research.axisym_validation_cases import stenosis_case
 
     case = stenosis_case(severity, lesion_length_mm, diameter_mm)

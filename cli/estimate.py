@@ -6,8 +6,12 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
+
+if TYPE_CHECKING:
+    from click._termui_impl import ProgressBar
 
 STAGE_WEIGHTS_1D = 1.0
 STAGE_WEIGHTS_2D = 4.0  # a 2D rheology run costs several 1D runs
@@ -22,7 +26,7 @@ class _Bar:
         self.total = sum(self.weights.values())
         self.enabled = enabled
         self.shown = 0
-        self.bar = None
+        self.bar: ProgressBar[int] | None = None
 
     def __enter__(self) -> _Bar:
         if self.enabled:

@@ -196,7 +196,7 @@ def read_piv_file(path: str | Path) -> PIVDataset:
             except ValueError as exc:
                 raise ValueError(f"{path}: block {key} lacks a row count (line {i + 1})") from exc
             i += 1
-            rows = []
+            rows: list[list[float]] = []
             while i < len(lines) and len(rows) < n:
                 row = lines[i].strip()
                 i += 1

@@ -110,7 +110,7 @@ def _axisym_task(case_json: dict, oned_path: str, rheology: str, path: str) -> t
 
 def _run_pool(tasks: list[tuple], jobs: int, echo: Callable[[str], None]) -> list[str]:
     """Run (fn, *args) tasks; return error messages (a failed case does not stop the study)."""
-    errors = []
+    errors: list[str] = []
     if not tasks:
         return errors
     with ProcessPoolExecutor(max_workers=min(jobs, len(tasks))) as pool:
@@ -149,7 +149,7 @@ def run_study(
     geoms = study.geometries()
     cases = {g: study.case(*g) for g in geoms}
     oned_path = {g: stages_dir / f"oned_{tag(*g)}.json" for g in geoms}
-    todo = [
+    todo: list[tuple] = [
         (_oned_task, cases[g].model_dump(mode="json"), str(oned_path[g]))
         for g in geoms
         if not oned_path[g].exists()
