@@ -164,8 +164,8 @@ def test_real_network_check_rejects_a_lesion_longer_than_its_segment(client, aut
     net = base_network()
     short = [(net.segment(n).length_m * 1e3, n) for n in CORONARY_SEGMENTS]
     seg_mm, vessel = min(short)
-    if seg_mm >= 59.0:
-        pytest.skip(f"every coronary segment is >= 59 mm (shortest {vessel})")
+    # a fact of the default network, not a precondition to skip on (issue 15)
+    assert seg_mm < 60.0, f"every coronary segment is >= 60 mm, the lesion cap (shortest {vessel})"
     body = example_case()
     body["lesion"].update(vessel=vessel, length_mm=min(60.0, seg_mm + 1.0), position_fraction=0.5)
     err = field_error(client.post("/v1/cases", json=body, headers=auth))

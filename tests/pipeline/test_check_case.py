@@ -21,8 +21,8 @@ def _case(**lesion) -> CaseSpec:
 def test_lesion_longer_than_segment() -> None:
     seg_mm = base_network().segment("lad_proximal").length_m * 1e3
     too_long = min(60.0, seg_mm + 5.0)  # the schema caps lesions at 60 mm
-    if too_long <= seg_mm:
-        pytest.skip("the proximal LAD of the network is longer than any valid lesion")
+    # a fact of the default network, not a precondition to skip on (issue 15)
+    assert too_long > seg_mm, "the proximal LAD of the network is longer than any valid lesion"
     with pytest.raises(CaseInputError) as err:
         check_case(_case(length_mm=too_long))
     assert err.value.field == "lesion.length_mm"
