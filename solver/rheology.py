@@ -79,7 +79,10 @@ def _magnitude(shear_rate_1_s: ArrayLike) -> FloatArray:
 class ViscosityModel(Protocol):
     """What the solvers need from a rheology model (all quantities SI)."""
 
-    name: str
+    @property
+    def name(self) -> str:
+        """Model name (a class attribute of the models: read-only here)."""
+        ...
 
     def viscosity(self, shear_rate_1_s: ArrayLike) -> FloatArray:
         """Apparent viscosity mu(gamma_dot), Pa s, same shape as the input."""
@@ -106,6 +109,7 @@ class _ModelBase:
         raise NotImplementedError
 
     def parameters(self) -> dict[str, float]:
+        # every subclass is a dataclass; this base is not, hence the ignore
         return {k: float(v) for k, v in asdict(self).items()}  # type: ignore[call-overload]
 
     def shear_stress(self, shear_rate_1_s: ArrayLike) -> FloatArray:
@@ -351,7 +355,7 @@ def default_model(name: str) -> ViscosityModel:
         raise ValueError(
             f"rheology: unknown model {name!r}; expected one of {', '.join(RHEOLOGY_NAMES)}"
         ) from None
-    return cls()  # type: ignore[return-value]
+    return cls()
 
 
 def from_parameters(name: str, **overrides: float | None) -> ViscosityModel:

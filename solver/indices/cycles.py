@@ -105,7 +105,7 @@ def fold(
     t_end = t[-1] + dt  # the record is taken to close one sample after its last one
     t0 = t_end - cycles * period_s
     m = max(40, int(round(period_s / dt)))
-    phase = np.arange(m) * (period_s / m)
+    phase = np.arange(m, dtype=np.float64) * (period_s / m)
     folded = []
     for y in ys:
         # periodic extension of a one-cycle record; plain interpolation otherwise

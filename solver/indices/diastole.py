@@ -18,6 +18,7 @@ starts 25 % of the way into diastole and ends 5 ms before its end.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -79,20 +80,24 @@ class DiastoleTiming:
         return self.t0_s + cycle_time_s
 
 
+# np.argmin or np.argmax
+_ArgExtremum = Callable[[NDArray[np.float64]], np.intp]
+
+
 def _smooth(y: NDArray[np.float64], dt: float, deriv: int = 0) -> NDArray[np.float64]:
     win = max(5, int(round(SMOOTHING_WINDOW_S / dt)) | 1)
     win = min(win, (y.size // 2) | 1)
     return savgol_filter(y, win, 3, deriv=deriv, delta=dt, mode="wrap")
 
 
-def _arg_in(values: NDArray[np.float64], start: int, stop: int, fn) -> int:
+def _arg_in(values: NDArray[np.float64], start: int, stop: int, fn: _ArgExtremum) -> int:
     """Index (absolute, may exceed the cycle length) of fn over periodic range [start, stop)."""
     n = values.size
     idx = np.arange(start, stop)
     return int(idx[fn(values[idx % n])])
 
 
-def _vertex(values: NDArray[np.float64], i: int, fn) -> float:
+def _vertex(values: NDArray[np.float64], i: int, fn: _ArgExtremum) -> float:
     """Sub-sample position of the extremum at index i (parabola through i-1, i, i+1)."""
     n = values.size
     ym, y0, yp = values[(i - 1) % n], values[i % n], values[(i + 1) % n]

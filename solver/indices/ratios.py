@@ -51,7 +51,13 @@ class HyperaemiaIndices:
     peak_pressure_drop_mmhg: float
 
 
-def _fold(t_s, pa, pd, period_s, timing=None) -> FoldedCycle:
+def _fold(
+    t_s: ArrayLike,
+    pa: ArrayLike,
+    pd: ArrayLike,
+    period_s: float,
+    timing: ArrayLike | None = None,
+) -> FoldedCycle:
     signals = [pa, pd] + ([timing] if timing is not None else [])
     names = ("Pa", "Pd", "timing pressure")[: len(signals)]
     cyc = fold(t_s, *signals, period_s=period_s, names=names)
