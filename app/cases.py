@@ -12,12 +12,13 @@ from sqlalchemy import func, or_, select, update
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
-import solver
-from app.models import TERMINAL_STATUSES, Case, CaseResultRow, WaveformRow, utcnow
+from app import result_store
+from app.models import Case, utcnow
 from app.queue import Enqueuer, plan_task_ids
 from app.schemas import CaseLinks, CaseStatus
 from solver.results import IndexSet, Waveform
 from solver.spec import CaseSpec
+from solver.vocabulary import SOLVER_VERSION, TERMINAL_STATUSES, CaseState, Stage
 
 log = logging.getLogger(__name__)
 
@@ -128,7 +129,7 @@ def create_case(
         inputs=spec.model_dump(mode="json"),
         idempotency_key=idempotency_key,
         request_hash=digest,
-        solver_version=solver.__version__,
+        solver_version=SOLVER_VERSION,
         task_ids=plan_task_ids(spec.fidelity, spec.rheology_names),
     )
     session.add(case)
@@ -185,7 +186,12 @@ def cancel_case(session: Session, enqueuer: Enqueuer, case: Case) -> bool:
     done = session.execute(
         update(Case)
         .where(Case.id == case.id, Case.status.not_in(TERMINAL_STATUSES))
-        .values(status="cancelled", stage="cancelled", finished_at=utcnow(), updated_at=utcnow())
+        .values(
+            status=CaseState.CANCELLED,
+            stage=Stage.CANCELLED,
+            finished_at=utcnow(),
+            updated_at=utcnow(),
+        )
     )
     session.commit()
     session.refresh(case)
@@ -196,55 +202,12 @@ def cancel_case(session: Session, enqueuer: Enqueuer, case: Case) -> bool:
 
 
 def result_indices(session: Session, case_id: str) -> list[IndexSet]:
-    rows = session.scalars(
-        select(CaseResultRow)
-        .where(CaseResultRow.case_id == case_id)
-        .order_by(CaseResultRow.fidelity, CaseResultRow.condition, CaseResultRow.rheology)
-    )
-    fields = IndexSet.model_fields
-    return [IndexSet(**{f: getattr(r, f) for f in fields}) for r in rows]
+    return result_store.read_indices(session, case_id)
 
 
-def waveforms(
-    session: Session,
-    case_id: str,
-    *,
-    quantity: str | None = None,
-    location: str | None = None,
-    condition: str | None = None,
-    rheology: str | None = None,
-    fidelity: str | None = None,
-) -> list[Waveform]:
-    q = select(WaveformRow).where(WaveformRow.case_id == case_id)
-    for col, value in (
-        (WaveformRow.quantity, quantity),
-        (WaveformRow.location, location),
-        (WaveformRow.condition, condition),
-        (WaveformRow.rheology, rheology),
-        (WaveformRow.fidelity, fidelity),
-    ):
-        if value is not None:
-            q = q.where(col == value)
-    q = q.order_by(
-        WaveformRow.fidelity,
-        WaveformRow.condition,
-        WaveformRow.rheology,
-        WaveformRow.location,
-        WaveformRow.quantity,
-    )
-    return [
-        Waveform(
-            condition=r.condition,
-            rheology=r.rheology,
-            fidelity=r.fidelity,
-            location=r.location,
-            quantity=r.quantity,
-            unit=r.unit,
-            t_s=r.times().tolist(),
-            values=r.values().tolist(),
-        )
-        for r in session.scalars(q)
-    ]
+def waveforms(session: Session, case_id: str, **filters: str | None) -> list[Waveform]:
+    """The case's waveforms; ``filters``: key fields of :class:`Waveform` (None: any)."""
+    return result_store.read_waveforms(session, case_id, filters)
 
 
 def requeue_stale(
@@ -256,7 +219,7 @@ def requeue_stale(
     now = _utc_filter(utcnow(), session.get_bind().dialect.name)
     stale = session.scalars(
         select(Case).where(
-            Case.status == "queued",
+            Case.status == CaseState.QUEUED,
             or_(
                 Case.enqueued_at.is_(None) & (Case.created_at < now - timedelta(seconds=grace_s)),
                 Case.enqueued_at < now - timedelta(seconds=older_than_s),
@@ -269,7 +232,7 @@ def requeue_stale(
         plan = plan_task_ids(spec["fidelity"], [r["model"] for r in spec["rheology"]])
         moved = session.execute(
             update(Case)
-            .where(Case.id == case.id, Case.status == "queued")
+            .where(Case.id == case.id, Case.status == CaseState.QUEUED)
             .values(task_ids=plan, enqueued_at=None)
         )
         session.commit()

@@ -2,8 +2,12 @@
 
 Tables: tenants, api_keys, cases, case_stages (per-stage progress and the stage's
 JSON output, so only the case id crosses the broker), case_results (one row per
-condition x rheology x fidelity, mirroring :class:`solver.results.IndexSet`) and
-waveforms (samples as float32 little-endian bytes).
+condition x rheology x fidelity: the key fields of :class:`solver.results.IndexSet`
+as columns, the rest of the row as its JSON, so a new result field needs no schema
+change) and waveforms (the key fields of :class:`solver.results.Waveform` as columns,
+the samples as float32 little-endian bytes). :mod:`app.result_store` converts between
+the result models and these rows; ``tests/architecture/test_contract.py`` checks the
+columns follow the models.
 """
 
 from __future__ import annotations
@@ -11,7 +15,6 @@ from __future__ import annotations
 import uuid
 from datetime import UTC, datetime
 
-import numpy as np
 from sqlalchemy import (
     JSON,
     DateTime,
@@ -26,8 +29,7 @@ from sqlalchemy import (
 )
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
-CASE_STATUSES = ("queued", "running", "succeeded", "failed", "cancelled")
-TERMINAL_STATUSES = frozenset({"succeeded", "failed", "cancelled"})
+from solver.vocabulary import CaseState, Stage
 
 
 def utcnow() -> datetime:
@@ -72,8 +74,8 @@ class Case(Base):
 
     id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_id)
     tenant_id: Mapped[str] = mapped_column(ForeignKey("tenants.id", ondelete="CASCADE"))
-    status: Mapped[str] = mapped_column(String(16), default="queued")
-    stage: Mapped[str] = mapped_column(String(64), default="queued")
+    status: Mapped[str] = mapped_column(String(16), default=CaseState.QUEUED.value)
+    stage: Mapped[str] = mapped_column(String(64), default=Stage.QUEUED.value)
     progress: Mapped[float] = mapped_column(Float, default=0.0)
     inputs: Mapped[dict] = mapped_column(JSON)
     error: Mapped[str | None] = mapped_column(Text, nullable=True)
@@ -108,7 +110,8 @@ class CaseStage(Base):
 
 
 class CaseResultRow(Base):
-    """Indices of one condition x rheology x fidelity (see :class:`solver.results.IndexSet`)."""
+    """One index row of a case: its keys (:data:`solver.results.INDEX_KEYS`) as columns,
+    the whole :class:`solver.results.IndexSet` minus those keys as JSON."""
 
     __tablename__ = "case_results"
     __table_args__ = (
@@ -122,20 +125,12 @@ class CaseResultRow(Base):
     condition: Mapped[str] = mapped_column(String(16))
     rheology: Mapped[str] = mapped_column(String(32))
     fidelity: Mapped[str] = mapped_column(String(8))
-    ffr: Mapped[float | None] = mapped_column(Float, nullable=True)
-    ifr: Mapped[float | None] = mapped_column(Float, nullable=True)
-    pd_pa: Mapped[float | None] = mapped_column(Float, nullable=True)
-    dpr: Mapped[float | None] = mapped_column(Float, nullable=True)
-    mean_pressure_drop_mmhg: Mapped[float] = mapped_column(Float)
-    peak_pressure_drop_mmhg: Mapped[float] = mapped_column(Float)
-    mean_pa_mmhg: Mapped[float] = mapped_column(Float)
-    mean_pd_mmhg: Mapped[float] = mapped_column(Float)
-    mean_flow_ml_s: Mapped[float] = mapped_column(Float)
-    classification: Mapped[str | None] = mapped_column(String(16), nullable=True)
+    indices: Mapped[dict] = mapped_column(JSON)
 
 
 class WaveformRow(Base):
-    """One sampled signal; ``t_s`` and ``values`` are float32 little-endian bytes."""
+    """One sampled signal: its keys (:data:`solver.results.WAVEFORM_KEYS`) as columns,
+    ``t_s`` and ``values`` as float32 little-endian bytes."""
 
     __tablename__ = "waveforms"
     __table_args__ = (Index("ix_waveforms_case", "case_id", "condition", "rheology"),)
@@ -151,18 +146,3 @@ class WaveformRow(Base):
     n_samples: Mapped[int] = mapped_column(Integer)
     t_s: Mapped[bytes] = mapped_column(LargeBinary)
     samples: Mapped[bytes] = mapped_column(LargeBinary)
-
-    def times(self) -> np.ndarray:
-        return unpack_f32(self.t_s)
-
-    def values(self) -> np.ndarray:
-        return unpack_f32(self.samples)
-
-
-def pack_f32(values) -> bytes:
-    """Samples as float32 little-endian bytes (4 bytes a sample)."""
-    return np.asarray(values, dtype="<f4").tobytes()
-
-
-def unpack_f32(data: bytes) -> np.ndarray:
-    return np.frombuffer(data, dtype="<f4").astype(np.float64)

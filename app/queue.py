@@ -15,6 +15,7 @@ from typing import Protocol
 from celery import Celery, chain, chord, group
 
 from app.settings import Settings
+from solver.vocabulary import Fidelity, Stage, axisym_stage, axisym_stage_rheology
 
 log = logging.getLogger(__name__)
 
@@ -69,11 +70,11 @@ def plan_task_ids(fidelity: str, rheologies: list[str]) -> dict[str, str]:
     the case's current plan (superseded by a re-enqueue) does nothing, while a task
     redelivered after a worker loss keeps its id and resumes.
     """
-    plan = {"oned": str(uuid.uuid4())}
-    if fidelity != "1d":
+    plan = {Stage.ONED.value: str(uuid.uuid4())}
+    if fidelity != Fidelity.ONED:
         for name in rheologies:
-            plan[f"axisym:{name}"] = str(uuid.uuid4())
-    plan["finalize"] = str(uuid.uuid4())
+            plan[axisym_stage(name)] = str(uuid.uuid4())
+    plan[Stage.FINALIZE.value] = str(uuid.uuid4())
     return plan
 
 
@@ -83,12 +84,12 @@ def case_canvas(celery: Celery, case_id: str, plan: dict[str, str]):
     def sig(name: str, task_id: str, *args: str):
         return celery.signature(name, args=(case_id, *args), immutable=True).set(task_id=task_id)
 
-    oned = sig(TASK_ONED, plan["oned"])
-    finalize = sig(TASK_FINALIZE, plan["finalize"])
+    oned = sig(TASK_ONED, plan[Stage.ONED])
+    finalize = sig(TASK_FINALIZE, plan[Stage.FINALIZE])
     heads = [
-        sig(TASK_AXISYM, task_id, stage.split(":", 1)[1])
+        sig(TASK_AXISYM, task_id, rheology)
         for stage, task_id in plan.items()
-        if stage.startswith("axisym:")
+        if (rheology := axisym_stage_rheology(stage)) is not None
     ]
     if not heads:
         return chain(oned, finalize)

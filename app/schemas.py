@@ -8,8 +8,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 from solver.results import IndexSet, Waveform
-
-CaseStatusName = Literal["queued", "running", "succeeded", "failed", "cancelled"]
+from solver.vocabulary import CaseState, Fidelity, Rheology
 
 
 class CaseLinks(BaseModel):
@@ -50,14 +49,14 @@ class CaseStatus(BaseModel):
     )
 
     id: str
-    status: CaseStatusName
+    status: CaseState
     stage: str = Field(
-        description="Current stage: queued, oned, axisym:<rheology>, finalize, done."
+        description="Current stage: queued, oned, axisym:<rheology>, finalize, done, cancelled."
     )
     progress_percent: float = Field(ge=0.0, le=100.0)
     error: str | None = Field(description="Why the case failed (status failed), else null.")
-    fidelity: str
-    rheology: list[str]
+    fidelity: Fidelity
+    rheology: list[Rheology]
     solver_version: str
     created_at: datetime
     updated_at: datetime

@@ -1,18 +1,34 @@
-"""Result objects returned by :func:`solver.pipeline.run_case` (JSON-serialisable).
+"""Result objects returned by :func:`solver.pipeline.run_case`: the one definition of
+the result contract.
 
-These are the contract between the solver and its callers (worker, CLI, API):
-pressures in mmHg, flows in ml/s, times in s at this edge.
+The worker stores them, the API serves them and the CLI writes them from these
+models alone: the database keeps an index row's values as the JSON of
+:class:`IndexSet` (its :data:`INDEX_KEYS` as columns), and a waveform's
+:data:`WAVEFORM_KEYS` as columns with its samples packed; the API's schemas are these
+models. A new result field is therefore added here and nowhere else (CONTRIBUTING.md).
+
+Pressures in mmHg, flows in ml/s, times in s at this edge.
 """
 
 from __future__ import annotations
 
-from typing import Literal
+import csv
+import io
+from collections.abc import Iterable
+from typing import Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
-Condition = Literal["rest", "hyperaemia"]
-ResultFidelity = Literal["1d", "1d+2d"]
-Classification = Literal["significant", "grey_zone", "not_significant"]
+from solver.vocabulary import (
+    SOLVER_VERSION,
+    Classification,
+    Condition,
+    Fidelity,
+    Rheology,
+    Unit,
+    WaveformLocation,
+    WaveformQuantity,
+)
 
 
 class ResultModel(BaseModel):
@@ -27,8 +43,8 @@ class IndexSet(ResultModel):
     """
 
     condition: Condition
-    rheology: str = Field(description="Rheology model name; the 1D rows use 'newtonian'.")
-    fidelity: ResultFidelity
+    rheology: Rheology = Field(description="Rheology model; the 1D rows use 'newtonian'.")
+    fidelity: Fidelity
     ffr: float | None = None
     ifr: float | None = None
     pd_pa: float | None = Field(default=None, description="Whole-cycle mean Pd / mean Pa.")
@@ -42,18 +58,35 @@ class IndexSet(ResultModel):
         default=None, description="FFR class at hyperaemia, iFR class at rest."
     )
 
+    def key(self) -> tuple[str, str, str]:
+        """(condition, rheology, fidelity): a row's identity within its case."""
+        return (self.condition.value, self.rheology.value, self.fidelity.value)
+
+
+INDEX_KEYS: tuple[str, ...] = ("condition", "rheology", "fidelity")
+"""The fields that identify an index row within a case (stored as columns)."""
+
 
 class Waveform(ResultModel):
     """One sampled signal over the reported (last) cardiac cycle."""
 
     condition: Condition
-    rheology: str
-    fidelity: ResultFidelity
-    location: str = Field(description="e.g. 'aortic_root', 'lesion_proximal', 'lesion_distal'")
-    quantity: str = Field(description="e.g. 'pressure', 'flow', 'velocity', 'area'")
-    unit: str = Field(description="e.g. 'mmHg', 'ml/s', 'm/s', 'mm^2'")
+    rheology: Rheology
+    fidelity: Fidelity
+    location: WaveformLocation
+    quantity: WaveformQuantity
+    unit: Unit
     t_s: list[float]
     values: list[float]
+
+
+WAVEFORM_SAMPLES: tuple[str, ...] = ("t_s", "values")
+"""The sampled fields of a waveform (stored packed); every other field is a key."""
+
+WAVEFORM_KEYS: tuple[str, ...] = tuple(
+    f for f in Waveform.model_fields if f not in WAVEFORM_SAMPLES
+)
+"""The fields that identify a waveform within a case (stored as columns, filterable)."""
 
 
 class CaseResult(ResultModel):
@@ -61,8 +94,24 @@ class CaseResult(ResultModel):
 
     indices: list[IndexSet]
     waveforms: list[Waveform]
-    statistics: dict = Field(
+    statistics: dict[str, Any] = Field(
         default_factory=dict, description="run statistics (cells, steps, wall s, cycles)"
     )
     warnings: list[str] = Field(default_factory=list)
-    solver_version: str
+    solver_version: str = SOLVER_VERSION
+
+
+WAVEFORM_CSV_COLUMNS: tuple[str, ...] = (*WAVEFORM_KEYS, "t_s", "value")
+
+
+def waveforms_csv(waveforms: Iterable[Waveform]) -> str:
+    """The one CSV layout of waveforms (API and CLI): long format, one sample a row,
+    columns :data:`WAVEFORM_CSV_COLUMNS`; t in s to 6 significant digits, values to 7."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(WAVEFORM_CSV_COLUMNS)
+    for w in waveforms:
+        keys = [str(getattr(w, k)) for k in WAVEFORM_KEYS]
+        for t, v in zip(w.t_s, w.values, strict=True):
+            writer.writerow([*keys, f"{t:.6g}", f"{v:.7g}"])
+    return buf.getvalue()

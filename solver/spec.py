@@ -15,6 +15,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from solver.vocabulary import RHEOLOGY_NAMES as RHEOLOGY_NAMES  # re-exported
+
 CoronarySegment = Literal[
     "left_main",
     "lad_proximal",
@@ -33,9 +35,19 @@ CORONARY_SEGMENTS: tuple[str, ...] = CoronarySegment.__args__  # type: ignore[at
 
 SeverityBasis = Literal["diameter", "area"]
 LesionShape = Literal["cosine", "gaussian"]
+# The spec is strict (a JSON string is not coerced into an enum member), so it spells
+# the vocabulary's values as Literals; tests/architecture/test_contract.py checks that
+# they are exactly solver.vocabulary.Fidelity's and Rheology's.
 Fidelity = Literal["1d", "1d+2d"]
 RheologyName = Literal["newtonian", "power_law", "carreau_yasuda", "casson"]
-RHEOLOGY_NAMES: tuple[str, ...] = RheologyName.__args__  # type: ignore[attr-defined]
+AxisymMode = Literal["quasi_steady", "transient"]
+Coupling = Literal["two_way", "one_way"]
+
+DEFAULT_AXISYM_MODE: AxisymMode = "quasi_steady"
+"""2D time treatment when the case does not choose (solver/pipeline/quasi_steady.py)."""
+
+DEFAULT_COUPLING: Coupling = "two_way"
+"""1D-2D coupling when the case does not choose (solver/pipeline/two_way.py)."""
 
 DEFAULT_HYPERAEMIC_RESISTANCE_RATIO = 0.33
 """Coronary microvascular resistance at hyperaemia over rest, the default of a case.
@@ -275,7 +287,7 @@ class NumericsSpec(StrictModel):
     axisym_cycles: int | None = Field(
         default=None, ge=1, le=3, description="2D cardiac cycles run (the last one is reported)."
     )
-    axisym_mode: Literal["quasi_steady", "transient"] | None = Field(
+    axisym_mode: AxisymMode | None = Field(
         default=None,
         description=(
             "2D time treatment: 'quasi_steady' (default: steady 2D solves over the cycle's "
@@ -283,7 +295,7 @@ class NumericsSpec(StrictModel):
             "over the cycle, the method paper's approach; several times slower)."
         ),
     )
-    coupling: Literal["two_way", "one_way"] | None = Field(
+    coupling: Coupling | None = Field(
         default=None,
         description=(
             "1D-2D coupling: 'two_way' (default: the 2D lesion loss is fed back to the 1D "
@@ -292,6 +304,16 @@ class NumericsSpec(StrictModel):
             "approach)."
         ),
     )
+
+    @property
+    def resolved_axisym_mode(self) -> AxisymMode:
+        """The 2D time treatment the case runs (its choice, else the default)."""
+        return self.axisym_mode or DEFAULT_AXISYM_MODE
+
+    @property
+    def resolved_coupling(self) -> Coupling:
+        """The 1D-2D coupling the case runs (its choice, else the default)."""
+        return self.coupling or DEFAULT_COUPLING
 
 
 class CaseSpec(StrictModel):

@@ -26,8 +26,8 @@ SOLVER_VERSION: str = _installed_version()
 """The version of the code that computed a result (the package version)."""
 
 
-class CaseStatus(StrEnum):
-    """Life cycle of a case: queued -> running -> succeeded | failed | cancelled."""
+class CaseState(StrEnum):
+    """A case's ``status``: queued -> running -> succeeded | failed | cancelled."""
 
     QUEUED = "queued"
     RUNNING = "running"
@@ -36,9 +36,10 @@ class CaseStatus(StrEnum):
     CANCELLED = "cancelled"
 
 
-TERMINAL_STATUSES: frozenset[CaseStatus] = frozenset(
-    {CaseStatus.SUCCEEDED, CaseStatus.FAILED, CaseStatus.CANCELLED}
+TERMINAL_STATUSES: frozenset[CaseState] = frozenset(
+    {CaseState.SUCCEEDED, CaseState.FAILED, CaseState.CANCELLED}
 )
+"""A case in one of these never changes again."""
 
 
 class Condition(StrEnum):
@@ -85,20 +86,29 @@ class Classification(StrEnum):
 class Stage(StrEnum):
     """What a case is doing (``Case.stage``): the pipeline stages and the end states.
 
-    The 2D stage runs once per rheology; its name is ``axisym:<rheology>``
-    (:func:`axisym_stage`)."""
+    The 2D stages run once per rheology, named ``<stage>:<rheology>``
+    (:func:`per_rheology`): ``lesion`` (steady 2D curves), ``coupling`` (the two-way 1D
+    re-run) and ``axisym`` (the 2D model over the cycle). The worker runs the three of a
+    rheology as one task, named and reported as ``axisym:<rheology>``."""
 
     QUEUED = "queued"
     ONED = "oned"
+    LESION = "lesion"
+    COUPLING = "coupling"
     AXISYM = "axisym"
     FINALIZE = "finalize"
     DONE = "done"
     CANCELLED = "cancelled"
 
 
+def per_rheology(stage: Stage, rheology: str) -> str:
+    """Name of a per-rheology stage, e.g. ``axisym:casson``."""
+    return f"{stage.value}:{Rheology(rheology).value}"
+
+
 def axisym_stage(rheology: str) -> str:
-    """Stage name of the 2D run of one rheology, e.g. ``axisym:casson``."""
-    return f"{Stage.AXISYM.value}:{Rheology(rheology).value}"
+    """Stage name of the 2D task of one rheology, e.g. ``axisym:casson``."""
+    return per_rheology(Stage.AXISYM, rheology)
 
 
 def axisym_stage_rheology(stage: str) -> str | None:

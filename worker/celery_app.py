@@ -1,5 +1,6 @@
 """The worker's Celery app: the shared configuration of :func:`app.queue.build_celery`
-plus the task modules, the stale-case sweep schedule (beat) and a sweep at start-up."""
+plus the task modules (by name: this module never imports them), the stale-case sweep
+schedule (beat) and a sweep at start-up."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from celery.signals import worker_ready
 
 from app.queue import TASK_REQUEUE, build_celery
 from app.settings import get_settings
+from worker.sweep import sweep
 
 log = logging.getLogger(__name__)
 
@@ -23,10 +25,8 @@ celery.conf.beat_schedule = {
 @worker_ready.connect
 def _sweep_at_start(sender=None, **_kwargs) -> None:
     """Nothing accepted is lost: cases whose enqueue failed are sent when a worker starts."""
-    from worker.tasks import sweep
-
     try:
-        n = sweep()
+        n = sweep(settings, celery)
         if n:
             log.warning("re-enqueued %d stale queued case(s) at start-up", n)
     except Exception:  # the database may not be up yet; beat retries later

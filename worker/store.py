@@ -5,19 +5,13 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-from sqlalchemy import delete, select, update
+from sqlalchemy import select, update
 
 from app.db import session_scope
-from app.models import (
-    TERMINAL_STATUSES,
-    Case,
-    CaseResultRow,
-    CaseStage,
-    WaveformRow,
-    pack_f32,
-    utcnow,
-)
+from app.models import Case, CaseStage, utcnow
+from app.result_store import write_result
 from solver.results import CaseResult
+from solver.vocabulary import TERMINAL_STATUSES, CaseState, Stage, axisym_stage_rheology
 
 
 class CaseGone(Exception):
@@ -25,11 +19,11 @@ class CaseGone(Exception):
 
 
 def stage_weights(plan: dict[str, str]) -> dict[str, float]:
-    """Share of the overall progress of each stage (sums to 100)."""
-    axisym = [s for s in plan if s.startswith("axisym:")]
+    """Share of the overall progress of each stage of the plan (sums to 100)."""
+    axisym = [s for s in plan if axisym_stage_rheology(s) is not None]
     if not axisym:
-        return {"oned": 90.0, "finalize": 10.0}
-    weights = {"oned": 30.0, "finalize": 5.0}
+        return {Stage.ONED: 90.0, Stage.FINALIZE: 10.0}
+    weights = {Stage.ONED.value: 30.0, Stage.FINALIZE.value: 5.0}
     weights.update({s: 65.0 / len(axisym) for s in axisym})
     return weights
 
@@ -55,8 +49,8 @@ def claim(db_url: str, case_id: str, task_id: str | None, stage: str) -> Claim |
             return None
         s.execute(
             update(Case)
-            .where(Case.id == case_id, Case.status == "queued")
-            .values(status="running", started_at=utcnow())
+            .where(Case.id == case_id, Case.status == CaseState.QUEUED)
+            .values(status=CaseState.RUNNING, started_at=utcnow())
         )
         s.execute(update(Case).where(Case.id == case_id).values(stage=stage, updated_at=utcnow()))
         rows = {r.name: r for r in s.scalars(select(CaseStage).where(CaseStage.case_id == case_id))}
@@ -119,11 +113,24 @@ class ProgressWriter:
             overall = sum(w * done.get(n, 0.0) / 100.0 for n, w in self.weights.items())
             moved = s.execute(
                 update(Case)
-                .where(Case.id == self.case_id, Case.status == "running")
+                .where(Case.id == self.case_id, Case.status == CaseState.RUNNING)
                 .values(progress=min(overall, 99.0), updated_at=utcnow())
             )
             if moved.rowcount == 0:
                 raise CaseGone(self.case_id)
+
+
+def save_checkpoint(db_url: str, case_id: str, name: str, output: dict) -> None:
+    """Store the output of a step inside a task (e.g. ``lesion:<rheology>``) under its
+    own stage name, so a redelivered task resumes after it; not part of the plan."""
+    with session_scope(db_url) as s:
+        row = s.scalar(
+            select(CaseStage).where(CaseStage.case_id == case_id, CaseStage.name == name)
+        )
+        if row is None:
+            row = CaseStage(case_id=case_id, name=name)
+            s.add(row)
+        row.progress, row.output, row.finished_at = 100.0, output, utcnow()
 
 
 def current_status(db_url: str, case_id: str) -> str | None:
@@ -137,7 +144,12 @@ def mark_failed(db_url: str, case_id: str, reason: str) -> None:
         s.execute(
             update(Case)
             .where(Case.id == case_id, Case.status.not_in(TERMINAL_STATUSES))
-            .values(status="failed", error=reason[:4000], finished_at=utcnow(), updated_at=utcnow())
+            .values(
+                status=CaseState.FAILED,
+                error=reason[:4000],
+                finished_at=utcnow(),
+                updated_at=utcnow(),
+            )
         )
 
 
@@ -147,10 +159,10 @@ def store_result(db_url: str, case_id: str, result: CaseResult) -> bool:
     with session_scope(db_url) as s:
         moved = s.execute(
             update(Case)
-            .where(Case.id == case_id, Case.status == "running")
+            .where(Case.id == case_id, Case.status == CaseState.RUNNING)
             .values(
-                status="succeeded",
-                stage="done",
+                status=CaseState.SUCCEEDED,
+                stage=Stage.DONE,
                 progress=100.0,
                 finished_at=utcnow(),
                 updated_at=utcnow(),
@@ -162,23 +174,5 @@ def store_result(db_url: str, case_id: str, result: CaseResult) -> bool:
         if moved.rowcount == 0:
             s.rollback()
             return False
-        s.execute(delete(CaseResultRow).where(CaseResultRow.case_id == case_id))
-        s.execute(delete(WaveformRow).where(WaveformRow.case_id == case_id))
-        for ix in result.indices:
-            s.add(CaseResultRow(case_id=case_id, **ix.model_dump()))
-        for w in result.waveforms:
-            s.add(
-                WaveformRow(
-                    case_id=case_id,
-                    condition=w.condition,
-                    rheology=w.rheology,
-                    fidelity=w.fidelity,
-                    location=w.location,
-                    quantity=w.quantity,
-                    unit=w.unit,
-                    n_samples=len(w.t_s),
-                    t_s=pack_f32(w.t_s),
-                    samples=pack_f32(w.values),
-                )
-            )
+        write_result(s, case_id, result)
         return True

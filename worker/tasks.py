@@ -8,7 +8,12 @@
 - every task checks the case first: a cancelled/failed/finished case, or a task
   superseded by a re-enqueue, is skipped; the progress callback stops a cancelled run;
 - a stage whose output is already stored (a redelivery after a worker loss) is not
-  recomputed.
+  recomputed; within the 2D task of a rheology, the lesion stage and the two-way re-run
+  are stored as checkpoints (``lesion:<rheology>``, ``coupling:<rheology>``), so a
+  redelivered task resumes after the last one.
+
+The solver is reached through :mod:`solver.pipeline`'s attributes at call time (the
+worker tests stand in for the stages there).
 """
 
 from __future__ import annotations
@@ -23,11 +28,16 @@ from redis.exceptions import ConnectionError as RedisConnectionError
 from redis.exceptions import TimeoutError as RedisTimeoutError
 from sqlalchemy.exc import DBAPIError, OperationalError
 
-from app.db import session_scope
-from app.queue import TASK_AXISYM, TASK_FINALIZE, TASK_ONED, TASK_REQUEUE, CeleryEnqueuer
+import solver.pipeline as pipeline
+from app.queue import TASK_AXISYM, TASK_FINALIZE, TASK_ONED, TASK_REQUEUE
+from solver.pipeline import CaseFailed, CaseInputError
+from solver.pipeline.axisym_stage import COUPLING_SHARE, LESION_SHARE
+from solver.pipeline.stages import Progress, progress_span
 from solver.spec import CaseSpec
+from solver.vocabulary import CaseState, Stage, axisym_stage, axisym_stage_rheology, per_rheology
 from worker import store
 from worker.celery_app import celery, settings
+from worker.sweep import sweep
 
 log = logging.getLogger(__name__)
 
@@ -75,7 +85,10 @@ class CaseTask(Task):
 
 
 def _run_stage(
-    task: Task, case_id: str, stage: str, compute: Callable[[store.Claim, Callable], dict | None]
+    task: Task,
+    case_id: str,
+    stage: str,
+    compute: Callable[[store.Claim, Progress], dict | None],
 ) -> str:
     """Claim, compute, store; returns what happened (for logs and the result backend)."""
     db = settings.database_url
@@ -99,12 +112,10 @@ def _run_stage(
     except Exception as exc:
         if _is_transient(exc):
             raise
-        if store.current_status(db, case_id) == "cancelled":
+        if store.current_status(db, case_id) == CaseState.CANCELLED:
             return "cancelled"  # e.g. the solver wrapped our CaseGone
-        from solver.pipeline import CaseFailed, CaseInputError
-
         if isinstance(exc, CaseFailed):
-            reason = f"{stage}: {getattr(exc, 'reason', None) or exc}"
+            reason = f"{stage}: {exc.reason or exc}"
         elif isinstance(exc, CaseInputError):
             reason = f"{stage}: invalid case input {exc.field}: {exc.message}"
         else:
@@ -118,63 +129,74 @@ def _run_stage(
 
 @celery.task(name=TASK_ONED, bind=True, base=CaseTask)
 def oned(self: Task, case_id: str) -> str:
-    """1D network at rest and hyperaemia."""
+    """The case checked against the network, then the 1D network at rest and hyperaemia."""
 
-    def compute(claim: store.Claim, progress) -> dict:
-        from solver.pipeline import run_oned_stage
-
+    def compute(claim: store.Claim, progress: Progress) -> dict:
         spec = CaseSpec.model_validate(claim.inputs)
-        return run_oned_stage(spec, progress).to_dict()
+        pipeline.check_case(spec)
+        return pipeline.run_oned_stage(spec, progress).to_dict()
 
-    return _run_stage(self, case_id, "oned", compute)
+    return _run_stage(self, case_id, Stage.ONED, compute)
 
 
 @celery.task(name=TASK_AXISYM, bind=True, base=CaseTask)
 def axisym(self: Task, case_id: str, rheology: str) -> str:
-    """2D axisymmetric lesion model for one rheology, driven by the stored 1D stage."""
+    """The 2D line of one rheology, driven by the stored 1D stage: the lesion stage, the
+    two-way re-run (two-way coupling), the 2D model over the cycle; the first two are
+    stored as checkpoints and not recomputed on a redelivery."""
+    stage = axisym_stage(rheology)
 
-    def compute(claim: store.Claim, progress) -> dict:
-        from solver.pipeline import OneDStage, run_axisym_stage
-
+    def compute(claim: store.Claim, progress: Progress) -> dict:
         spec = CaseSpec.model_validate(claim.inputs)
-        oned_stage = OneDStage.from_dict(claim.outputs["oned"])
-        return run_axisym_stage(spec, oned_stage, rheology, progress).to_dict()
+        oned_stage = pipeline.OneDStage.from_dict(claim.outputs[Stage.ONED])
+        lesion = two_way = None
+        if pipeline.needs_lesion_stage(spec):
+            name = per_rheology(Stage.LESION, rheology)
+            if name in claim.outputs:
+                lesion = pipeline.LesionStage.from_dict(claim.outputs[name])
+            else:
+                span = progress_span(progress, stage, 0.0, LESION_SHARE)
+                lesion = pipeline.run_lesion_stage(spec, oned_stage, rheology, span)
+                store.save_checkpoint(settings.database_url, case_id, name, lesion.to_dict())
+        if spec.numerics.resolved_coupling == "two_way":
+            name = per_rheology(Stage.COUPLING, rheology)
+            if name in claim.outputs:
+                two_way = pipeline.TwoWayStage.from_dict(claim.outputs[name])
+            else:
+                assert lesion is not None  # the two-way coupling needs the lesion stage
+                span = progress_span(progress, stage, LESION_SHARE, COUPLING_SHARE)
+                two_way = pipeline.run_two_way_stage(spec, oned_stage, lesion, span)
+                store.save_checkpoint(settings.database_url, case_id, name, two_way.to_dict())
+        return pipeline.run_from_stages(
+            spec, oned_stage, rheology, lesion, two_way, progress
+        ).to_dict()
 
-    return _run_stage(self, case_id, f"axisym:{rheology}", compute)
+    return _run_stage(self, case_id, stage, compute)
 
 
 @celery.task(name=TASK_FINALIZE, bind=True, base=CaseTask)
 def finalize(self: Task, case_id: str) -> str:
     """Indices and waveforms from the stored stage outputs -> results tables."""
 
-    def compute(claim: store.Claim, progress) -> None:
-        from solver.pipeline import AxisymStage, OneDStage, assemble_result
-
+    def compute(claim: store.Claim, progress: Progress) -> None:
         spec = CaseSpec.model_validate(claim.inputs)
-        missing = [s for s in claim.plan if s != "finalize" and s not in claim.outputs]
+        missing = [s for s in claim.plan if s != Stage.FINALIZE and s not in claim.outputs]
         if missing:
             raise RuntimeError(f"stage outputs missing: {', '.join(missing)}")
-        oned_stage = OneDStage.from_dict(claim.outputs["oned"])
+        oned_stage = pipeline.OneDStage.from_dict(claim.outputs[Stage.ONED])
         axs = [
-            AxisymStage.from_dict(claim.outputs[s]) for s in claim.plan if s.startswith("axisym:")
+            pipeline.AxisymStage.from_dict(claim.outputs[s])
+            for s in claim.plan
+            if axisym_stage_rheology(s) is not None
         ]
-        result = assemble_result(spec, oned_stage, axs)
+        result = pipeline.assemble_result(spec, oned_stage, axs)
         store.store_result(settings.database_url, case_id, result)
         return None
 
-    return _run_stage(self, case_id, "finalize", compute)
-
-
-def sweep() -> int:
-    """Re-enqueue stale queued cases (see :func:`app.cases.requeue_stale`)."""
-    from app.cases import requeue_stale
-
-    enqueuer = CeleryEnqueuer(settings, celery)
-    with session_scope(settings.database_url) as session:
-        return requeue_stale(session, enqueuer, older_than_s=settings.requeue_after_s)
+    return _run_stage(self, case_id, Stage.FINALIZE, compute)
 
 
 @celery.task(name=TASK_REQUEUE, autoretry_for=TRANSIENT, max_retries=3, retry_backoff=True)
 def requeue_stale_cases() -> int:
     """Periodic (beat) sweep: nothing accepted is lost if an enqueue failed."""
-    return sweep()
+    return sweep(settings, celery)

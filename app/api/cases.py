@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
 from datetime import datetime
 from typing import Annotated, Literal
 
@@ -15,15 +13,20 @@ from app.deps import EnqueuerDep, SessionDep, TenantDep
 from app.models import Case
 from app.problems import ProblemError, problem_responses
 from app.schemas import CasePage, CaseResultPublic, CaseStatus, FieldError, WaveformList
-from solver.results import Waveform
-from solver.spec import EXAMPLE_CASE, RHEOLOGY_NAMES, CaseSpec
+from solver.results import WAVEFORM_CSV_COLUMNS, waveforms_csv
+from solver.spec import EXAMPLE_CASE, CaseSpec
+from solver.vocabulary import (
+    CaseState,
+    Condition,
+    Fidelity,
+    Rheology,
+    WaveformLocation,
+    WaveformQuantity,
+)
 
 router = APIRouter(prefix="/v1/cases", tags=["cases"])
 
 CaseId = Annotated[str, Path(description="Case id (UUID).", max_length=36)]
-StatusFilter = Literal["queued", "running", "succeeded", "failed", "cancelled"]
-RheologyFilter = Literal["newtonian", "power_law", "carreau_yasuda", "casson"]
-assert set(RheologyFilter.__args__) == set(RHEOLOGY_NAMES)  # type: ignore[attr-defined]
 
 EXAMPLE_1D = {**EXAMPLE_CASE, "fidelity": "1d"}
 
@@ -126,7 +129,7 @@ def list_cases(
     request: Request,
     session: SessionDep,
     tenant: TenantDep,
-    status: Annotated[StatusFilter | None, Query(description="Only cases in this status.")] = None,
+    status: Annotated[CaseState | None, Query(description="Only cases in this status.")] = None,
     created_after: Annotated[
         datetime | None, Query(description="Created at or after (ISO 8601).")
     ] = None,
@@ -171,7 +174,7 @@ def get_case(case_id: CaseId, session: SessionDep, tenant: TenantDep) -> CaseSta
 )
 def get_result(case_id: CaseId, session: SessionDep, tenant: TenantDep) -> CaseResultPublic:
     case = _case_or_404(session, tenant, case_id)
-    if case.status != "succeeded":
+    if case.status != CaseState.SUCCEEDED:
         raise ProblemError(409, f"Case is {case.status}; results exist once it has succeeded.")
     return CaseResultPublic(
         case_id=case.id,
@@ -180,29 +183,6 @@ def get_result(case_id: CaseId, session: SessionDep, tenant: TenantDep) -> CaseR
         statistics=case.statistics or {},
         warnings=case.warnings or [],
     )
-
-
-def _csv(waves: list[Waveform]) -> str:
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(
-        ["condition", "rheology", "fidelity", "location", "quantity", "unit", "t_s", "value"]
-    )
-    for w in waves:
-        for t, v in zip(w.t_s, w.values, strict=True):
-            writer.writerow(
-                [
-                    w.condition,
-                    w.rheology,
-                    w.fidelity,
-                    w.location,
-                    w.quantity,
-                    w.unit,
-                    f"{t:.6g}",
-                    f"{v:.7g}",
-                ]
-            )
-    return buf.getvalue()
 
 
 @router.get(
@@ -215,7 +195,8 @@ def _csv(waves: list[Waveform]) -> str:
             "content": {
                 "text/csv": {
                     "schema": {"type": "string"},
-                    "example": "condition,rheology,fidelity,location,quantity,unit,t_s,value\nrest,newtonian,1d,lesion_distal,pressure,mmHg,0,82.1\n",
+                    "example": ",".join(WAVEFORM_CSV_COLUMNS)
+                    + "\nrest,newtonian,1d,lesion_distal,pressure,mmHg,0,82.1\n",
                 }
             }
         },
@@ -227,21 +208,17 @@ def get_waveforms(
     case_id: CaseId,
     session: SessionDep,
     tenant: TenantDep,
-    quantity: Annotated[
-        str | None, Query(max_length=32, description="e.g. pressure, flow, velocity.")
-    ] = None,
-    location: Annotated[
-        str | None, Query(max_length=64, description="e.g. aortic_root, lesion_distal.")
-    ] = None,
-    condition: Annotated[Literal["rest", "hyperaemia"] | None, Query()] = None,
-    rheology: Annotated[RheologyFilter | None, Query()] = None,
-    fidelity: Annotated[Literal["1d", "1d+2d"] | None, Query()] = None,
+    quantity: Annotated[WaveformQuantity | None, Query()] = None,
+    location: Annotated[WaveformLocation | None, Query()] = None,
+    condition: Annotated[Condition | None, Query()] = None,
+    rheology: Annotated[Rheology | None, Query()] = None,
+    fidelity: Annotated[Fidelity | None, Query()] = None,
     format: Annotated[
         Literal["json", "csv"] | None, Query(description="Overrides the Accept header.")
     ] = None,
 ):
     case = _case_or_404(session, tenant, case_id)
-    if case.status != "succeeded":
+    if case.status != CaseState.SUCCEEDED:
         raise ProblemError(409, f"Case is {case.status}; waveforms exist once it has succeeded.")
     waves = svc.waveforms(
         session,
@@ -256,7 +233,7 @@ def get_waveforms(
         format is None and "text/csv" in request.headers.get("accept", "")
     )
     if want_csv:
-        return Response(_csv(waves), media_type="text/csv")
+        return Response(waveforms_csv(waves), media_type="text/csv")
     return JSONResponse(WaveformList(case_id=case.id, waveforms=waves).model_dump(mode="json"))
 
 

@@ -16,7 +16,7 @@ from app import cases as svc
 from app.dashboard.svg import line_plot
 from app.deps import SessionDep
 from app.keys import tenant_for_token
-from app.models import CASE_STATUSES
+from solver.vocabulary import CaseState, WaveformQuantity
 
 COOKIE = "coroflow_key"
 templates = Jinja2Templates(directory=str(Path(__file__).parent / "templates"))
@@ -71,7 +71,7 @@ def case_list(
     tenant = tenant_for_token(session, key) if key else None
     if tenant is None:
         return _to_login()
-    status = status if status in CASE_STATUSES else None
+    status = status if status in set(CaseState) else None
     rows, total = svc.list_cases(
         session,
         tenant.id,
@@ -89,7 +89,7 @@ def case_list(
             "cases": [svc.status_of(c) for c in rows],
             "total": total,
             "status": status,
-            "statuses": CASE_STATUSES,
+            "statuses": [s.value for s in CaseState],
             "offset": offset,
             "next_offset": offset + 50 if offset + 50 < total else None,
         },
@@ -112,9 +112,9 @@ def case_page(
             request, "missing.html", {"case_id": case_id}, status_code=404
         )
     indices, plots = [], []
-    if case.status == "succeeded":
+    if case.status == CaseState.SUCCEEDED:
         indices = svc.result_indices(session, case.id)
-        waves = svc.waveforms(session, case.id, quantity="pressure")
+        waves = svc.waveforms(session, case.id, quantity=WaveformQuantity.PRESSURE)
         groups: dict[tuple[str, str, str], list] = {}
         for w in waves:
             groups.setdefault((w.condition, w.fidelity, w.rheology), []).append((w.location, w))

@@ -26,9 +26,10 @@ The 1D-only indices use the 1D pressures at the same x_a and x_b.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 from solver.geometry import StenosisProfile
+from solver.serialisation import JsonDataclass
 
 PROXIMAL_DIAMETERS: float = 1.0
 DISTAL_DIAMETERS: float = 4.0
@@ -37,7 +38,7 @@ OUTLET_DIAMETERS: float = 12.0
 
 
 @dataclass(frozen=True)
-class LesionWindow:
+class LesionWindow(JsonDataclass):
     """The lesion's stretch of segment and its measuring points (m on the segment)."""
 
     segment: str
@@ -70,15 +71,6 @@ class LesionWindow:
             lesion_center_m=p.lesion_center_m - self.x_pa_m,
             shape=p.shape,
         )
-
-    def to_dict(self) -> dict:
-        d = asdict(self)
-        d["profile"] = asdict(self.profile)
-        return d
-
-    @classmethod
-    def from_dict(cls, d: dict) -> LesionWindow:
-        return cls(**{**d, "profile": StenosisProfile(**d["profile"])})
 
 
 def lesion_window(segment: str, profile: StenosisProfile) -> LesionWindow:

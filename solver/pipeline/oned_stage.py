@@ -11,7 +11,6 @@ from concurrent.futures import ThreadPoolExecutor, wait
 import numpy as np
 
 from solver.oned.errors import DivergedError, NotPeriodicError, SolverError
-from solver.pipeline.check import check_case
 from solver.pipeline.coupling import lesion_window
 from solver.pipeline.errors import CaseFailed
 from solver.pipeline.network_setup import (
@@ -289,14 +288,16 @@ def run_oned_stage(
     (``patient.resting_autoregulation``; None: found by a 1D run without the lesion);
     ``resting_factor_guess``: where its search for the resistance factor starts.
 
+    The case must have passed :func:`solver.pipeline.check.check_case` (the API checks
+    it at submission, :func:`solver.pipeline.run.run_stages` and the worker's 1D task
+    before this stage); the two-way re-run does not check it again.
+
     Raises:
-        CaseInputError: the case does not fit the network.
         CaseFailed: a 1D run diverged or did not become periodic.
     """
     from solver.oned import apply_hyperaemia
 
     progress = progress or no_progress
-    check_case(case)
     net_rest = with_patient(base_network(), case)
     profile = lesion_profile(net_rest, case)
     window = lesion_window(case.lesion.vessel, profile)

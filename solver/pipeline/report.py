@@ -1,12 +1,11 @@
-"""Writing a case result: the indices table (text), result.json and CSV waveforms."""
+"""Writing a case result: the indices table (text), result.json and waveforms.csv."""
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 
-from solver.results import CaseResult, IndexSet
+from solver.results import CaseResult, IndexSet, waveforms_csv
 
 COLUMNS = (
     ("condition", "condition", "{}"),
@@ -45,21 +44,8 @@ def write_result_json(res: CaseResult, path: Path) -> Path:
 
 
 def write_waveform_csvs(res: CaseResult, out_dir: Path) -> list[Path]:
-    """One CSV per condition: t_s, then one column per waveform
-    (``<fidelity>/<rheology>/<location>/<quantity> [unit]``)."""
-    paths = []
-    for cond in ("rest", "hyperaemia"):
-        ws = [w for w in res.waveforms if w.condition == cond]
-        if not ws:
-            continue
-        path = out_dir / f"waveforms_{cond}.csv"
-        with path.open("w", newline="") as fh:
-            wr = csv.writer(fh)
-            wr.writerow(
-                ["t_s"]
-                + [f"{w.fidelity}/{w.rheology}/{w.location}/{w.quantity} [{w.unit}]" for w in ws]
-            )
-            for i, t in enumerate(ws[0].t_s):
-                wr.writerow([t] + [w.values[i] for w in ws])
-        paths.append(path)
-    return paths
+    """``waveforms.csv``: every waveform in the one layout the API serves too
+    (:func:`solver.results.waveforms_csv`)."""
+    path = out_dir / "waveforms.csv"
+    path.write_text(waveforms_csv(res.waveforms))
+    return [path]

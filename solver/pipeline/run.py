@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from solver.pipeline.assemble import assemble_result
 from solver.pipeline.axisym_stage import run_axisym_stage
+from solver.pipeline.check import check_case
 from solver.pipeline.oned_stage import run_oned_stage
 from solver.pipeline.stages import AxisymStage, OneDStage, Progress, no_progress
 from solver.results import CaseResult
@@ -13,8 +14,15 @@ from solver.spec import CaseSpec
 def run_stages(
     case: CaseSpec, progress: Progress | None = None
 ) -> tuple[OneDStage, list[AxisymStage]]:
-    """The 1D stage, then (fidelity ``1d+2d``) one 2D stage per rheology."""
+    """The case checked against the network, the 1D stage, then (fidelity ``1d+2d``)
+    the 2D line of each rheology (:func:`~solver.pipeline.axisym_stage.run_axisym_stage`).
+
+    Raises:
+        CaseInputError: the case does not fit the network.
+        CaseFailed: a stage failed (its reason is passed on).
+    """
     progress = progress or no_progress
+    check_case(case)
     oned = run_oned_stage(case, progress)
     axs = []
     if case.fidelity == "1d+2d":

@@ -1,35 +1,67 @@
-"""The pipeline's separable stages and the data they hand on (JSON-safe).
+"""The pipeline's stages and the data each hands on (JSON-safe, one serialiser).
 
-- :func:`run_oned_stage`: the 1D network at rest and at hyperaemia -> :class:`OneDStage`
-  (traces at the measuring points and the 2D boundary values);
-- :func:`run_axisym_stage`: the 2D lesion model for one rheology, driven by the 1D
-  boundary values, at rest and at hyperaemia -> :class:`AxisymStage`.
+A case runs as a straight line; each stage is a function of typed inputs to a typed
+output, so the worker can store every output and resume after the last one:
 
-The worker runs the 1D stage, fans the 2D stages out (one per rheology), and joins
-them with :func:`solver.pipeline.assemble.assemble_result`; each stage's ``to_dict``
-is what crosses the broker.
+1. :func:`~solver.pipeline.oned_stage.run_oned_stage`: the 1D network at rest and at
+   hyperaemia -> :class:`OneDStage` (traces at the measuring points, 2D boundary values);
+2. per rheology:
+
+   a. :func:`~solver.pipeline.lesion_stage.run_lesion_stage`: steady 2D solves over the
+      flow range -> :class:`LesionStage` (the lesion's dp(Q) curves; skipped by the
+      transient one-way mode, which needs none);
+   b. :func:`~solver.pipeline.two_way.run_two_way_stage` (two-way coupling only): the
+      1D network re-run with that lesion loss -> :class:`TwoWayStage`, whose 1D traces
+      drive the 2D model;
+   c. :func:`~solver.pipeline.axisym_stage.run_axisym_stage`: the 2D model over the
+      cycle at rest and hyperaemia -> :class:`AxisymStage`;
+3. :func:`~solver.pipeline.assemble.assemble_result`: indices, waveforms, warnings.
+
+``to_dict`` / ``from_dict`` (:class:`solver.serialisation.JsonDataclass`) are what the
+worker stores between stages.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 from solver.pipeline.coupling import LesionWindow
 from solver.pipeline.traces import Trace
+from solver.serialisation import FloatArray, JsonDataclass
+from solver.vocabulary import CONDITIONS, Rheology
+
+__all__ = [
+    "CONDITIONS",
+    "AxisymStage",
+    "LesionStage",
+    "OneDStage",
+    "Progress",
+    "TwoWayStage",
+    "no_progress",
+    "progress_span",
+]
 
 Progress = Callable[[str, float], None]
 """progress(stage name, percent 0-100 within that stage)."""
-
-CONDITIONS: tuple[str, ...] = ("rest", "hyperaemia")
 
 
 def no_progress(stage: str, percent: float) -> None:
     """The default progress callback: does nothing."""
 
 
+def progress_span(progress: Progress, stage: str, low: float, high: float) -> Progress:
+    """A callback that maps a sub-stage's 0-100 % onto ``low``-``high`` % of ``stage``."""
+
+    def report(_name: str, percent: float) -> None:
+        progress(stage, low + (high - low) * min(max(float(percent), 0.0), 100.0) / 100.0)
+
+    return report
+
+
 @dataclass
-class OneDStage:
+class OneDStage(JsonDataclass):
     """Output of the 1D stage.
 
     Attributes:
@@ -43,32 +75,59 @@ class OneDStage:
     period_s: float
     window: LesionWindow
     traces: dict[str, Trace]
-    statistics: dict = field(default_factory=dict)
+    statistics: dict[str, Any] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
-
-    def to_dict(self) -> dict:
-        return {
-            "kind": "oned_stage",
-            "period_s": self.period_s,
-            "window": self.window.to_dict(),
-            "traces": {k: v.to_dict() for k, v in self.traces.items()},
-            "statistics": self.statistics,
-            "warnings": list(self.warnings),
-        }
-
-    @classmethod
-    def from_dict(cls, d: dict) -> OneDStage:
-        return cls(
-            period_s=float(d["period_s"]),
-            window=LesionWindow.from_dict(d["window"]),
-            traces={k: Trace.from_dict(v) for k, v in d["traces"].items()},
-            statistics=dict(d.get("statistics", {})),
-            warnings=list(d.get("warnings", [])),
-        )
 
 
 @dataclass
-class AxisymStage:
+class LesionStage(JsonDataclass):
+    """The lesion's steady 2D pressure-drop curves for one rheology (quasi_steady.py).
+
+    Attributes:
+        rheology: model name.
+        solved_m3_s: flows solved steadily, ascending, m^3/s.
+        dp_ab_pa: p(x_a) - p(x_b) at each flow (Pa to Pd), Pa.
+        dp_bo_pa: p(x_b) - far-field-equivalent pressure at the 1D outlet point, Pa.
+        wall_s: wall time of the solves, s.
+        failure: why a steady solve failed (the flow range was cut there), if one did.
+        summary: mesh and solve figures of the largest flow solved (elements, unknowns,
+            mesh level, outlet recovery per flow in mmHg, peak velocity in m/s).
+        flow_field: a coarse velocity field at the largest flow solved, for figures.
+    """
+
+    rheology: Rheology
+    solved_m3_s: FloatArray
+    dp_ab_pa: FloatArray
+    dp_bo_pa: FloatArray
+    wall_s: float
+    failure: str | None = None
+    summary: dict[str, Any] = field(default_factory=dict)
+    flow_field: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.rheology = Rheology(self.rheology)
+
+
+@dataclass
+class TwoWayStage(JsonDataclass):
+    """The 1D network re-run with one rheology's 2D lesion loss (two_way.py).
+
+    Attributes:
+        rheology: model name.
+        oned: the re-run; its traces drive the 2D stage of this rheology.
+        fit: the lumped law fitted to the 2D loss and the flows before and after.
+    """
+
+    rheology: Rheology
+    oned: OneDStage
+    fit: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.rheology = Rheology(self.rheology)
+
+
+@dataclass
+class AxisymStage(JsonDataclass):
     """Output of the 2D stage for one rheology.
 
     Attributes:
@@ -80,28 +139,11 @@ class AxisymStage:
         warnings: messages for the user.
     """
 
-    rheology: str
+    rheology: Rheology
     traces: dict[str, Trace]
-    statistics: dict = field(default_factory=dict)
-    flow_field: dict = field(default_factory=dict)
+    statistics: dict[str, Any] = field(default_factory=dict)
+    flow_field: dict[str, Any] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
 
-    def to_dict(self) -> dict:
-        return {
-            "kind": "axisym_stage",
-            "rheology": self.rheology,
-            "traces": {k: v.to_dict() for k, v in self.traces.items()},
-            "statistics": self.statistics,
-            "flow_field": self.flow_field,
-            "warnings": list(self.warnings),
-        }
-
-    @classmethod
-    def from_dict(cls, d: dict) -> AxisymStage:
-        return cls(
-            rheology=str(d["rheology"]),
-            traces={k: Trace.from_dict(v) for k, v in d["traces"].items()},
-            statistics=dict(d.get("statistics", {})),
-            flow_field=dict(d.get("flow_field", {})),
-            warnings=list(d.get("warnings", [])),
-        )
+    def __post_init__(self) -> None:
+        self.rheology = Rheology(self.rheology)

@@ -7,9 +7,12 @@ n ~ T x ``SAMPLE_RATE_HZ``, starting at the cycle start (t = 0 of the inlet wave
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from solver.serialisation import FloatArray, JsonDataclass
 
 SAMPLE_RATE_HZ: float = 200.0
 """Nominal sample rate of stage traces and result waveforms (iFR needs ~ms timing)."""
@@ -31,12 +34,16 @@ def resample_periodic(
     return np.interp(grid_s, t[order], y[order], period=period_s)
 
 
-def _arr(v) -> NDArray[np.float64]:
+def _arr(v: Any) -> NDArray[np.float64]:
     return np.asarray(v, dtype=float)
 
 
+def _empty() -> NDArray[np.float64]:
+    return np.zeros(0)
+
+
 @dataclass
-class Trace:
+class Trace(JsonDataclass):
     """Signals of one condition over one cycle, SI (Pa, m^3/s).
 
     Attributes:
@@ -49,21 +56,14 @@ class Trace:
         p_outflow_pa: 1D pressure handed to the 2D outlet, Pa; empty for 2D traces.
     """
 
-    t_s: NDArray[np.float64]
-    p_a_pa: NDArray[np.float64]
-    p_d_pa: NDArray[np.float64]
-    q_lesion_m3_s: NDArray[np.float64]
-    p_aortic_pa: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
-    q_inflow_m3_s: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
-    p_outflow_pa: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    t_s: FloatArray
+    p_a_pa: FloatArray
+    p_d_pa: FloatArray
+    q_lesion_m3_s: FloatArray
+    p_aortic_pa: FloatArray = field(default_factory=_empty)
+    q_inflow_m3_s: FloatArray = field(default_factory=_empty)
+    p_outflow_pa: FloatArray = field(default_factory=_empty)
 
     def __post_init__(self) -> None:
         for f in fields(self):
             setattr(self, f.name, _arr(getattr(self, f.name)))
-
-    def to_dict(self) -> dict:
-        return {f.name: getattr(self, f.name).tolist() for f in fields(self)}
-
-    @classmethod
-    def from_dict(cls, d: dict) -> Trace:
-        return cls(**{f.name: _arr(d.get(f.name, [])) for f in fields(cls)})

@@ -87,10 +87,16 @@ def test_cli_estimate_writes_outputs(tmp_path: Path) -> None:
     assert "FFR" in res.output and "hyperaemia" in res.output
     data = json.loads((out / "result.json").read_text())
     assert {r["fidelity"] for r in data["indices"]} == {"1d"}
-    for name in ("waveforms_rest.csv", "waveforms_hyperaemia.csv", "pressures.png"):
+    for name in ("waveforms.csv", "pressures.png"):
         assert (out / name).stat().st_size > 0
-    rows = (out / "waveforms_rest.csv").read_text().splitlines()
-    assert rows[0].startswith("t_s,") and len(rows) > 100
+    rows = (out / "waveforms.csv").read_text().splitlines()
+    # the API's layout (one sample a row): every waveform of both conditions
+    assert rows[0] == "condition,rheology,fidelity,location,quantity,unit,t_s,value"
+    n_samples = sum(len(w["t_s"]) for w in data["waveforms"])
+    assert len(rows) == 1 + n_samples and {r.split(",")[0] for r in rows[1:]} == {
+        "rest",
+        "hyperaemia",
+    }
     js = CliRunner().invoke(main, ["estimate", str(case), "--json"])
     assert js.exit_code == 0
     parsed = json.loads(js.output)

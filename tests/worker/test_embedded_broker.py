@@ -9,7 +9,6 @@ import time
 import pytest
 from celery.contrib.testing.worker import start_worker
 
-import solver.pipeline as pipeline
 from app.cases import create_case
 from app.db import session_scope
 from app.keys import create_key
@@ -18,7 +17,7 @@ from app.models import Case
 from app.queue import CeleryEnqueuer
 from app.settings import Settings
 from solver.spec import EXAMPLE_CASE, CaseSpec
-from tests.worker.test_tasks import FakeStage, Solver
+from tests.worker.test_tasks import Solver
 from worker import tasks
 from worker.celery_app import celery
 
@@ -39,11 +38,7 @@ def embedded(tmp_path, monkeypatch):
     )
     celery.__dict__.pop("backend", None)  # rebuilt from the new URL
     sv = Solver()
-    monkeypatch.setattr(pipeline, "run_oned_stage", sv.oned)
-    monkeypatch.setattr(pipeline, "run_axisym_stage", sv.axisym)
-    monkeypatch.setattr(pipeline, "assemble_result", sv.assemble)
-    monkeypatch.setattr(pipeline, "OneDStage", FakeStage)
-    monkeypatch.setattr(pipeline, "AxisymStage", FakeStage)
+    sv.install(monkeypatch)
     yield s, sv
     celery.conf.update(old)
     celery.__dict__.pop("backend", None)
@@ -82,4 +77,10 @@ def test_chain_chord_runs_over_the_embedded_transport(embedded):
                 break
             time.sleep(0.5)
     assert status == "succeeded"
-    assert sv.calls == {"oned": 1, "newtonian": 1, "casson": 1, "assemble": 1}
+    assert sv.calls == {
+        "oned": 1,
+        **{f"{step}:{r}": 1 for step in ("lesion", "coupling") for r in ("newtonian", "casson")},
+        "newtonian": 1,
+        "casson": 1,
+        "assemble": 1,
+    }

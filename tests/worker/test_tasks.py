@@ -21,6 +21,7 @@ from solver.pipeline import CaseFailed, CaseInputError
 from solver.spec import EXAMPLE_CASE
 from tests.api.helpers import synthetic_result
 from worker import store, tasks
+from worker.store import CaseGone
 
 
 @dataclass
@@ -41,6 +42,20 @@ class Solver:
     def __init__(self) -> None:
         self.calls: dict[str, int] = {}
         self.fail_oned: list[BaseException] = []
+        self.fail_two_way: list[BaseException] = []
+
+    def install(self, monkeypatch) -> None:
+        """Stand in for the pipeline's stages where the worker calls them."""
+        for name, fake in (
+            ("run_oned_stage", self.oned),
+            ("run_lesion_stage", self.lesion),
+            ("run_two_way_stage", self.two_way),
+            ("run_from_stages", self.cycle),
+            ("assemble_result", self.assemble),
+        ):
+            monkeypatch.setattr(pipeline, name, fake)
+        for name in ("OneDStage", "LesionStage", "TwoWayStage", "AxisymStage"):
+            monkeypatch.setattr(pipeline, name, FakeStage)
 
     def oned(self, case, progress):
         self.calls["oned"] = self.calls.get("oned", 0) + 1
@@ -49,8 +64,25 @@ class Solver:
             raise self.fail_oned.pop(0)
         return FakeStage({"kind": "oned_stage", "severity": case.lesion.severity_percent})
 
-    def axisym(self, case, oned, rheology, progress):
-        self.calls[rheology] = self.calls.get(rheology, 0) + 1
+    def count(self, name: str) -> None:
+        self.calls[name] = self.calls.get(name, 0) + 1
+
+    def lesion(self, case, oned, rheology, progress):
+        self.count(f"lesion:{rheology}")
+        progress("lesion", 100.0)
+        return FakeStage({"kind": "lesion_stage", "rheology": rheology})
+
+    def two_way(self, case, oned, lesion, progress):
+        rheology = lesion.payload["rheology"]
+        self.count(f"coupling:{rheology}")
+        if self.fail_two_way:
+            raise self.fail_two_way.pop(0)
+        return FakeStage({"kind": "two_way_stage", "rheology": rheology})
+
+    def cycle(self, case, oned, rheology, lesion, two_way, progress):
+        self.count(rheology)
+        assert lesion.payload["kind"] == "lesion_stage"
+        assert two_way.payload == {"kind": "two_way_stage", "rheology": rheology}
         return FakeStage({"kind": "axisym_stage", "rheology": rheology, "from": oned.payload})
 
     def assemble(self, case, oned, axs):
@@ -79,11 +111,7 @@ def _eager_progress_init(self, *args, **kwargs):
 @pytest.fixture
 def fake(monkeypatch) -> Solver:
     sv = Solver()
-    monkeypatch.setattr(pipeline, "run_oned_stage", sv.oned)
-    monkeypatch.setattr(pipeline, "run_axisym_stage", sv.axisym)
-    monkeypatch.setattr(pipeline, "assemble_result", sv.assemble)
-    monkeypatch.setattr(pipeline, "OneDStage", FakeStage)
-    monkeypatch.setattr(pipeline, "AxisymStage", FakeStage)
+    sv.install(monkeypatch)
     return sv
 
 
@@ -134,7 +162,32 @@ def test_the_canvas_stages_run_in_order_and_store_the_result(db, fake):
     assert (
         outputs["axisym:casson"]["from"]["severity"] == EXAMPLE_CASE["lesion"]["severity_percent"]
     )
-    assert fake.calls == {"oned": 1, "newtonian": 1, "casson": 1, "assemble": 1}
+    assert fake.calls == {
+        "oned": 1,
+        **{f"{step}:{r}": 1 for step in ("lesion", "coupling") for r in ("newtonian", "casson")},
+        "newtonian": 1,
+        "casson": 1,
+        "assemble": 1,
+    }
+    # the steps inside the 2D task are stored under their own names (checkpoints)
+    assert outputs["lesion:casson"]["kind"] == "lesion_stage"
+    assert outputs["coupling:casson"]["kind"] == "two_way_stage"
+
+
+def test_a_redelivered_2d_task_resumes_after_its_last_checkpoint(db, fake):
+    case_id, plan = new_case(db, rheology=("newtonian",))
+    assert run(tasks.oned, "oned", case_id, plan) == "done"
+    fake.fail_two_way = [CaseGone(case_id)]  # the worker stops in the two-way re-run
+    assert run(tasks.axisym, "axisym:newtonian", case_id, plan, "newtonian") == "cancelled"
+    assert fake.calls == {"oned": 1, "lesion:newtonian": 1, "coupling:newtonian": 1}
+    # redelivered: the lesion stage is read back, the re-run and the 2D cycle run once more
+    assert run(tasks.axisym, "axisym:newtonian", case_id, plan, "newtonian") == "done"
+    assert fake.calls == {
+        "oned": 1,
+        "lesion:newtonian": 1,
+        "coupling:newtonian": 2,
+        "newtonian": 1,
+    }
 
 
 def test_a_solver_failure_fails_the_case_with_its_reason_and_is_not_retried(db, fake):
