@@ -11,6 +11,7 @@ from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from app.schemas import FieldError, Problem
+from solver.field_paths import field_path
 
 log = logging.getLogger(__name__)
 
@@ -83,7 +84,7 @@ def field_errors(errors: list[dict[str, Any]]) -> list[FieldError]:
     for err in errors:
         loc = list(err.get("loc", ()))
         where = str(loc[0]) if loc else "body"
-        path = ".".join(str(p) for p in loc[1:]) or where
+        path = field_path(loc[1:], root=where)
         msg = str(err.get("msg", "invalid"))
         bound = _bound(err.get("ctx"))
         if bound and not any(str(v) in msg for v in bound.values()):

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from pydantic import ValidationError
 
+from solver.field_paths import field_path
 from solver.spec import CaseSpec
 
 
@@ -14,23 +15,11 @@ class CaseFileError(ValueError):
     """A case file that cannot be read or does not validate; the message is one line."""
 
 
-def _loc(loc: tuple) -> str:
-    out = ""
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        elif part in ("newtonian", "power_law", "carreau_yasuda", "casson") and out.endswith("]"):
-            continue  # the discriminated-union tag pydantic adds to rheology paths
-        else:
-            out += ("." if out else "") + str(part)
-    return out or "case"
-
-
 def validation_message(exc: ValidationError) -> str:
     """The first validation error as 'field: message' (+ how many more)."""
     errs = exc.errors()
     first = errs[0]
-    field = _loc(tuple(first.get("loc", ())))
+    field = field_path(tuple(first.get("loc", ())))
     if first.get("type") == "extra_forbidden":
         msg = "unknown field"
     else:
