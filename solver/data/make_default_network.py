@@ -30,6 +30,7 @@ from solver.oned.coronary_params import (
 from solver.oned.network import (
     POISSON_RATIO,
     Blood,
+    CoronaryOutlet,
     Network,
     Outlet,
     Segment,
@@ -403,13 +404,17 @@ def markdown_table() -> str:
     to_c = ML_TO_M3 / MMHG_TO_PA
     for seg in net.segments:
         out = net.outlets.get(seg.name)
+        r: float | None
+        c: float | None
         if isinstance(out, WindkesselOutlet):
             kind = "WK3"
             r, c = out.r1_pa_s_m3 + out.r2_pa_s_m3, out.compliance_m3_pa
-        elif out is not None:
+        elif isinstance(out, CoronaryOutlet):
             kind = f"coronary (Pim x{out.pim_scale:g})"
             r = out.ra_pa_s_m3 + out.ram_pa_s_m3 + out.rv_pa_s_m3
             c = out.ca_m3_pa + out.cim_m3_pa
+        elif out is not None:
+            raise TypeError(f"outlet {seg.name!r}: no table row for {type(out).__name__}")
         else:
             kind, r, c = "", None, None
         assert seg.young_modulus_pa is not None and seg.wall_thickness_m is not None
@@ -417,7 +422,7 @@ def markdown_table() -> str:
             f"| {seg.name} | {parent.get(seg.proximal_node, 'root')} | {seg.length_m * 1e3:.1f} | "
             f"{seg.r_prox_m * 2e3:.2f} | {seg.r_dist_m * 2e3:.2f} | "
             f"{seg.young_modulus_pa / 1e3:.0f} | {seg.wall_thickness_m * 1e3:.3f} | {kind} | "
-            + (f"{r / to_r:.3f} | {c / to_c:.4f} |" if r is not None else " | |")
+            + (f"{r / to_r:.3f} | {c / to_c:.4f} |" if r is not None and c is not None else " | |")
         )
     return "\n".join(lines)
 

@@ -147,7 +147,9 @@ def _period(net: Network) -> float:
     return float(t[-1] - t[0] + (t[1] - t[0]))
 
 
-def _inlet_tables(net: Network, period: float) -> tuple[np.ndarray, np.ndarray, bool]:
+def _inlet_tables(
+    net: Network, period: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], bool]:
     tt = np.linspace(0.0, period, TABLE_POINTS + 1)
     inlet = net.inlet
     hr = 60.0 / period
@@ -195,13 +197,13 @@ def build_mesh(
     names = [s.name for s in net.segments]
     if len(set(names)) != len(names):
         raise MeshError(f"network {net.name!r}: duplicate segment names")
-    for name, prof in stenoses.items():
+    for name, given in stenoses.items():
         if name not in names:
             raise MeshError(f"stenoses: no segment named {name!r} in network {net.name!r}")
         seg = net.segment(name)
-        if not math.isclose(prof.segment_length_m, seg.length_m, rel_tol=1e-6):
+        if not math.isclose(given.segment_length_m, seg.length_m, rel_tol=1e-6):
             raise MeshError(
-                f"stenoses[{name!r}]: profile length {prof.segment_length_m} m differs from "
+                f"stenoses[{name!r}]: profile length {given.segment_length_m} m differs from "
                 f"the segment length {seg.length_m} m"
             )
     full = set(settings.full_field_segments) | set(stenoses)
@@ -267,7 +269,9 @@ def build_mesh(
             pieces.append(Piece(seg.name, 0.0, seg.length_m, n, ff))
             piece_geom.append((seg, prof))
 
-    def geom(ip: int, x_local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def geom(
+        ip: int, x_local: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         seg, prof = piece_geom[ip]
         x = pieces[ip].x0_m + x_local
         if prof is None:
@@ -393,6 +397,7 @@ def build_mesh(
         ls = prof.lesion_length_m
         if settings.stenosis_model == "lumped":
             # the kernel's form: dP = c0 u + c1 |u| u + c2 (dQ/dt) / A_ref, u = Q / A_ref
+            assert settings.lumped_loss is not None  # OneDSettings.__post_init__ checks it
             a_q, b_q, l_q = settings.lumped_loss
             par = [a_q * a_ref, b_q * a_ref**2, l_q * a_ref, a_ref, 0.0, 0.0, 0.0, 0.0]
         else:

@@ -93,7 +93,7 @@ def _num(where: str | None, key: str, value: Any) -> float:
     return float(value)
 
 
-def _params(where: str | None, block: dict, cls: type, label: str) -> dict[str, Any]:
+def _params(where: str | None, block: dict[str, Any], cls: type, label: str) -> dict[str, Any]:
     """Keyword arguments for dataclass ``cls`` from a mapping, strictly (no unknown keys)."""
     fields = {f.name: f for f in dataclasses.fields(cls) if f.name != "kind"}
     extra = set(block) - set(fields) - {"type", "source", "node", "file"}

@@ -150,7 +150,7 @@ def read_inlet_table(path: Path) -> FlowTableInlet:
 _OUTLET_KEYS = ("Rt", "R1", "R2", "Cc", "Pout", "outlet", "inlet_impedance_matching")
 
 
-def _outlet(v: dict, seg: Segment, rho: float) -> Outlet | None:
+def _outlet(v: dict[str, Any], seg: Segment, rho: float) -> Outlet | None:
     label = seg.name
     has = {k for k in _OUTLET_KEYS if k in v}
     if not has - {"inlet_impedance_matching", "Pout"}:
@@ -181,7 +181,7 @@ def _outlet(v: dict, seg: Segment, rho: float) -> Outlet | None:
     )
 
 
-def _segment(v: dict, project: str) -> Segment:
+def _segment(v: dict[str, Any], project: str) -> Segment:
     label = v.get("label")
     if not isinstance(label, str) or not label:
         raise NetworkError(None, f"openBF vessel without a label: {v!r}")
@@ -216,7 +216,7 @@ def _segment(v: dict, project: str) -> Segment:
     )
 
 
-def network_from_openbf(doc: dict, base_dir: Path, name: str | None = None) -> Network:
+def network_from_openbf(doc: dict[str, Any], base_dir: Path, name: str | None = None) -> Network:
     """Build a validated Network from a parsed openBF document; files relative to base_dir."""
     if not is_openbf(doc):
         raise NetworkError(None, "not an openBF configuration (needs a 'network' list of vessels)")
@@ -227,7 +227,7 @@ def network_from_openbf(doc: dict, base_dir: Path, name: str | None = None) -> N
 
     gammas: dict[float, str] = {}
     segments: list[Segment] = []
-    raw: dict[str, dict] = {}
+    raw: dict[str, dict[str, Any]] = {}
     for v in doc["network"]:
         seg = _segment(v, project)
         raw[seg.name] = v

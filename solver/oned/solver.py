@@ -33,6 +33,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -67,13 +68,15 @@ class OneDSolution:
     mass_balance_error: float
     """|V_in - V_out| / V_in over the last cycle (inflow volume against the sum of
     outflow volumes)."""
-    statistics: dict
+    statistics: dict[str, Any]
     segment_lengths: dict[str, float]
     _probe_x: dict[str, NDArray[np.float64]] = field(repr=False)
     _data: dict[str, dict[str, NDArray[np.float64]]] = field(repr=False)
-    inlet_pressure_pa: NDArray[np.float64] = field(repr=False, default=None)
-    inlet_flow_m3_s: NDArray[np.float64] = field(repr=False, default=None)
-    lv_pressure_pa: NDArray[np.float64] = field(repr=False, default=None)
+    inlet_pressure_pa: NDArray[np.float64] | None = field(repr=False, default=None)
+    """Inlet pressure, Pa, where the network's inlet prescribes a pressure (else None)."""
+    inlet_flow_m3_s: NDArray[np.float64] | None = field(repr=False, default=None)
+    """Inlet flow, m^3/s, where the network's inlet prescribes a flow (else None)."""
+    lv_pressure_pa: NDArray[np.float64] | None = field(repr=False, default=None)
 
     @property
     def segments(self) -> list[str]:
@@ -135,16 +138,19 @@ def _initial_pressure(net: Network, mesh: Mesh, settings: OneDSettings) -> float
     return (q_mean + pv) / g
 
 
-def _levels(mesh: Mesh, lam: NDArray[np.float64], cfl: float, dt_sample: float):
+def _levels(
+    mesh: Mesh, lam: NDArray[np.float64], cfl: float, dt_sample: float
+) -> tuple[int, NDArray[np.int64]]:
     """Macro step (a divisor of the sample interval) and per-piece levels, least work."""
     dt_ok = cfl * mesh.dx / lam
-    best = None
+    best: tuple[float, int, NDArray[np.int64]] | None = None
     for m in range(1, 9):
         dtm = dt_sample / m
         lev = np.maximum(0, np.ceil(np.log2(dtm / dt_ok) - 1e-12)).astype(np.int64)
         cost = m * float(np.sum(mesh.nc * (2.0**lev)))
         if best is None or cost < best[0] * 0.999:
             best = (cost, m, lev)
+    assert best is not None  # the loop above runs
     _, m, lev = best
     if lev.max() > MAX_LEVEL:
         ip = int(np.argmax(lev))
@@ -383,8 +389,8 @@ def solve_network(
         )
     wall = time.perf_counter() - wall0
     p = mesh.probe_pext + mesh.probe_beta * (np.sqrt(samp_a) - np.sqrt(mesh.probe_a0))
-    probe_x: dict[str, NDArray] = {}
-    data: dict[str, dict[str, NDArray]] = {}
+    probe_x: dict[str, NDArray[np.float64]] = {}
+    data: dict[str, dict[str, NDArray[np.float64]]] = {}
     seg_of_probe = np.array([mesh.pieces[ip].segment for ip in mesh.probe_piece])
     for seg in net.segments:
         idx = np.nonzero(seg_of_probe == seg.name)[0]
@@ -423,7 +429,7 @@ def solve_network(
         "cfl_retries": retries,
         "initial_pressure_pa": float(p0),
     }
-    t_s = np.arange(n_samp) * dt_sample
+    t_s = np.arange(n_samp, dtype=np.float64) * dt_sample
     return OneDSolution(
         network_name=net.name,
         t_s=t_s,

@@ -31,6 +31,7 @@ All times in s, pressures in Pa.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -149,7 +150,7 @@ def lv_pressure(
 
 
 def periodic_table(
-    func, period_s: float, n: int = 4000
+    func: Callable[[NDArray[np.float64]], ArrayLike], period_s: float, n: int = 4000
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Sample a periodic function on n + 1 points over one period (for the kernel)."""
     t = np.linspace(0.0, period_s, n + 1)
