@@ -20,11 +20,16 @@ continuation. Transient: BDF2 with a semi-implicit (extrapolated) linearisation,
 or Picard iterations per step. See docs/axisym.md.
 """
 
+from typing import TYPE_CHECKING, Any
+
 from solver.axisym.errors import SolverDivergedError
 from solver.axisym.geometry import AxisymGeometry
 from solver.axisym.results import FieldSnapshot, SteadyResult, TransientResult
 from solver.axisym.settings import AxisymSettings
 from solver.axisym.steady import solve_steady
+
+if TYPE_CHECKING:  # imported lazily at run time (module __getattr__ below)
+    from solver.axisym.transient import solve_transient
 
 __all__ = [
     "AxisymGeometry",
@@ -38,7 +43,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> Any:
     if name == "solve_transient":
         from solver.axisym.transient import solve_transient
 

@@ -20,6 +20,7 @@ mesh and is filled by one ``np.bincount`` per assembly.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 import scipy.sparse as sp
@@ -45,6 +46,13 @@ re-entering flow would bring in through the do-nothing outlet; it vanishes where
 the flow leaves the domain."""
 GAMMA_FLOOR = 1e-6
 """Shear rate floor (1/s) in mu'(gamma)/gamma of the Newton term."""
+
+
+def _add_block(K: Array, elems: NDArray[np.int64], rows: slice, cols: slice, values: Array) -> None:
+    """K[elems, rows, cols] += values, unbuffered (repeated elements accumulate)."""
+    # numpy's stubs type ufunc.at's index as integer arrays only; numpy itself takes
+    # this tuple of an index array and two slices
+    np.add.at(K, (elems, rows, cols), values)  # type: ignore[arg-type]
 
 
 def _bil(wt: Array, f: Array, g: Array) -> Array:
@@ -125,7 +133,8 @@ class Discretisation:
 
     def scatter(self, K: Array) -> Array:
         """Sum element matrices (nel, 15, 15) into CSR data."""
-        return np.bincount(self._inv, weights=K.ravel(), minlength=self.nnz)
+        # float64 with float weights (numpy's stub gives the integer return of no weights)
+        return cast(Array, np.bincount(self._inv, weights=K.ravel(), minlength=self.nnz))
 
     def state(self, U: Array) -> FlowState:
         """Velocity, gradient and u_r/r at the quadrature points."""
@@ -190,7 +199,7 @@ class Discretisation:
         back = -BACKFLOW_BETA * rho * (ux_g < 0.0) * self.out_w
         for row, comp in ((slice(0, 6), ux_g), (slice(6, 12), ur_g)):
             mb = np.einsum("mg,mga,mgb->mab", back * comp, self.out_phi, self.out_phi)
-            np.add.at(K, (self.out_elem, row, slice(0, 6)), mb)
+            _add_block(K, self.out_elem, row, slice(0, 6), mb)
         gx, gr, urv = self._outlet_strain(U)
         dxx, drr, dxr = gx[..., 0], gr[..., 1], 0.5 * (gx[..., 1] + gr[..., 0])
         gam = np.sqrt(2.0 * (dxx**2 + drr**2 + urv**2 + 2.0 * dxr**2))
@@ -201,8 +210,8 @@ class Discretisation:
         Gr = drr[..., None] * dr + urv[..., None] * phir + dxr[..., None] * dx
         for row, comp in ((slice(0, 6), gx[..., 0]), (slice(6, 12), gx[..., 1])):
             left = (c * comp)[..., None] * self.out_phi  # (m, 3, 6)
-            np.add.at(K, (self.out_elem, row, slice(0, 6)), -np.einsum("mga,mgb->mab", left, Gx))
-            np.add.at(K, (self.out_elem, row, slice(6, 12)), -np.einsum("mga,mgb->mab", left, Gr))
+            _add_block(K, self.out_elem, row, slice(0, 6), -np.einsum("mga,mgb->mab", left, Gx))
+            _add_block(K, self.out_elem, row, slice(6, 12), -np.einsum("mga,mgb->mab", left, Gr))
 
     def outlet_ux(self, U: Array) -> Array:
         """u_x at the outlet edge Gauss points (m, 3), m/s."""
@@ -312,13 +321,13 @@ class Discretisation:
             w = self.out_w * mu_out
             ox = -np.einsum("mg,mga,mgb->mab", w, self.out_phi, self.out_dphi[..., 0])
             orr = -np.einsum("mg,mga,mgb->mab", w, self.out_phi, self.out_dphi[..., 1])
-            np.add.at(K, (self.out_elem, slice(0, 6), slice(0, 6)), ox)
-            np.add.at(K, (self.out_elem, slice(6, 12), slice(0, 6)), orr)
+            _add_block(K, self.out_elem, slice(0, 6), slice(0, 6), ox)
+            _add_block(K, self.out_elem, slice(6, 12), slice(0, 6), orr)
         if base and backflow is not None and self.out_elem.size:
             c = -BACKFLOW_BETA * rho * np.minimum(backflow, 0.0) * self.out_w
             mb = np.einsum("mg,mga,mgb->mab", c, self.out_phi, self.out_phi)
-            np.add.at(K, (self.out_elem, slice(0, 6), slice(0, 6)), mb)
-            np.add.at(K, (self.out_elem, slice(6, 12), slice(6, 12)), mb)
+            _add_block(K, self.out_elem, slice(0, 6), slice(0, 6), mb)
+            _add_block(K, self.out_elem, slice(6, 12), slice(6, 12), mb)
         return K
 
     def mass_matrix_data(self, rho: float) -> Array:

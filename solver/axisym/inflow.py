@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from scipy.special import jv
 
 Array = NDArray[np.float64]
+CArray = NDArray[np.complex128]
 
 
 def periodic_interpolant(t_s: Array, y: Array) -> Callable[[float], float]:
@@ -30,7 +31,7 @@ def periodic_interpolant(t_s: Array, y: Array) -> Callable[[float], float]:
     return f
 
 
-def fourier_flow(t_s: Array, q: Array, n_harmonics: int = 24) -> tuple[float, Array]:
+def fourier_flow(t_s: Array, q: Array, n_harmonics: int = 24) -> tuple[float, CArray]:
     """(period, B_n for n = 0..N) with Q(t) = Re sum_n B_n exp(i n w (t - t0))."""
     period = float(t_s[-1] - t_s[0])
     m = 512
@@ -43,8 +44,8 @@ def fourier_flow(t_s: Array, q: Array, n_harmonics: int = 24) -> tuple[float, Ar
 
 
 def womersley_profile(
-    r: Array, radius: float, B: Array, period: float, mu: float, rho: float
-) -> Array:
+    r: Array, radius: float, B: CArray, period: float, mu: float, rho: float
+) -> CArray:
     """Complex harmonic profiles (N+1, len(r)) such that
     u(r, t) = Re sum_n P[n] exp(i n w t)."""
     w = 2.0 * np.pi / period
@@ -60,8 +61,8 @@ def womersley_profile(
 
 
 def womersley_pressure_gradient(
-    B: Array, radius: float, period: float, mu: float, rho: float
-) -> Array:
+    B: CArray, radius: float, period: float, mu: float, rho: float
+) -> CArray:
     """Complex harmonics of dp/dx for the flow harmonics B (LITERATURE.md):
     dp/dz_n = B_n mu alpha_n^2 / (i pi R^4 [1 - 2 J1(L_n)/(L_n J0(L_n))]); n = 0:
     -8 mu B_0 / (pi R^4)."""

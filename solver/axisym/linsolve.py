@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import ParamSpec, TypeVar
 
 import numpy as np
 import scipy.sparse as sp
@@ -19,21 +19,22 @@ from numpy.typing import NDArray
 from threadpoolctl import threadpool_limits
 
 Solve = Callable[[NDArray[np.float64]], NDArray[np.float64]]
-F = TypeVar("F", bound=Callable[..., Any])
+P = ParamSpec("P")
+R = TypeVar("R")
 
 
-def single_threaded_blas(func: F) -> F:
+def single_threaded_blas(func: Callable[P, R]) -> Callable[P, R]:
     """Decorator limiting BLAS to one thread while ``func`` runs: the solver's BLAS
     calls are small (batched 6x7 element products, vector norms, triangular solves),
     and threaded BLAS on a shared 2-core machine more than doubled the wall time
     (measured: one bench cycle 56 s threaded vs 24 s single-threaded at load ~7-9)."""
 
     @functools.wraps(func)
-    def wrapper(*args, **kwargs):
+    def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
         with threadpool_limits(limits=1, user_api="blas"):
             return func(*args, **kwargs)
 
-    return wrapper  # type: ignore[return-value]
+    return wrapper
 
 
 def available_solvers() -> list[str]:

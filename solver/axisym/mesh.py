@@ -190,8 +190,8 @@ def build_mesh(geom: AxisymGeometry, level: int = 2, par: MeshParameters | None 
     def n_for(frac: float) -> int:
         return max(2, int(round(ny_base * frac)))
 
-    def derive(k: int, src: int, r_src: float, r_here: float) -> NDArray[np.float64]:
-        inner = etas[src] * (r_src / r_here)
+    def derive(src_eta: NDArray[np.float64], r_src: float, r_here: float) -> NDArray[np.float64]:
+        inner = src_eta * (r_src / r_here)
         n_out = n_for(1.0 - r_src / r_here)
         return np.concatenate([inner, _fill_outer(inner[-1], n_out, par.wall_grading)])
 
@@ -214,8 +214,9 @@ def build_mesh(geom: AxisymGeometry, level: int = 2, par: MeshParameters | None 
                 etas[k] = _radial_distribution(n_for(rb / r_max), par.wall_grading)
             else:
                 _, src, r_src, r_here = smaller[0]
-                if etas[src] is not None:
-                    etas[k] = derive(k, src, r_src, r_here)
+                src_eta = etas[src]
+                if src_eta is not None:
+                    etas[k] = derive(src_eta, r_src, r_here)
         if all(e is not None for e in etas):
             break
     # axial nodes per block, with kinks as breakpoints
@@ -244,6 +245,7 @@ def build_mesh(geom: AxisymGeometry, level: int = 2, par: MeshParameters | None 
         )
         all_x.append(xn)
         eta = etas[k]
+        assert eta is not None  # nb passes above reach every block of the chain
         xs_blk = x[i0:i1]
         rs_blk = r[i0:i1]
         R = np.interp(xn, xs_blk, rs_blk)
@@ -266,8 +268,8 @@ def build_mesh(geom: AxisymGeometry, level: int = 2, par: MeshParameters | None 
                     Rg_prevfix[j] = vals[m]
         prev_col = Rg[-1].copy()
         nxk, nyk = xn.size - 1, eta.size - 1
-        ii, jj = np.meshgrid(np.arange(nxk), np.arange(nyk), indexing="ij")
-        ii, jj = ii.ravel(), jj.ravel()
+        gi, gj = np.meshgrid(np.arange(nxk), np.arange(nyk), indexing="ij")
+        ii, jj = gi.ravel(), gj.ravel()
         p00 = np.stack([X[ii, jj], Rg[ii, jj]], -1)
         p10 = np.stack([X[ii + 1, jj], Rg[ii + 1, jj]], -1)
         p11 = np.stack([X[ii + 1, jj + 1], Rg[ii + 1, jj + 1]], -1)

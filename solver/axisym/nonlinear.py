@@ -15,7 +15,8 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from solver.axisym.linsolve import factorize
+from solver.axisym.assembly import FlowState
+from solver.axisym.linsolve import ReusedFactorization, factorize
 from solver.axisym.problem import Problem
 
 Array = NDArray[np.float64]
@@ -31,7 +32,8 @@ well below the correction itself)."""
 
 
 class ViscosityModel(Protocol):
-    name: str
+    @property
+    def name(self) -> str: ...  # read-only: the models define it as a class attribute
 
     def viscosity(self, shear_rate_1_s: Array) -> Array: ...
 
@@ -58,7 +60,7 @@ class _Eval:
     U: Array
     R: Array
     Kp: Array
-    st: object
+    st: FlowState
     gam: Array
     mu: Array
 
@@ -142,7 +144,7 @@ def newton(
     solver: str = "superlu",
     picard_until: float = 0.0,
     mass_coef: float = 0.0,
-    linear=None,
+    linear: ReusedFactorization | None = None,
 ) -> tuple[Array, NewtonReport]:
     """Newton iteration from U0 (whose Dirichlet values are the boundary data).
 

@@ -6,6 +6,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from solver.axisym.geometry import AxisymGeometry
+from solver.axisym.nonlinear import ViscosityModel
 from solver.axisym.postprocess import vertex_fields
 from solver.axisym.problem import Problem
 from solver.axisym.results import FieldSnapshot, MeshInfo
@@ -27,7 +28,9 @@ def make_mesh_info(prob: Problem) -> MeshInfo:
     )
 
 
-def make_snapshot(prob: Problem, U: NDArray[np.float64], model, t_s: float) -> FieldSnapshot:
+def make_snapshot(
+    prob: Problem, U: NDArray[np.float64], model: ViscosityModel, t_s: float
+) -> FieldSnapshot:
     mesh, d = prob.mesh, prob.disc
     nv = mesh.n_vertices
     gam, mu = vertex_fields(prob, U, model)

@@ -16,6 +16,7 @@ import scipy.sparse as sp
 from matplotlib.tri import Triangulation
 from numpy.typing import NDArray
 
+from solver.axisym.nonlinear import ViscosityModel
 from solver.axisym.problem import Problem
 from solver.axisym.reference import p2
 
@@ -55,12 +56,12 @@ class Sections:
 def _locate(prob: Problem, x: Array, r: Array) -> tuple[NDArray[np.int64], Array]:
     """Element index and reference coordinates (xi, eta) of points (x, r)."""
     mesh = prob.mesh
-    if not hasattr(prob, "_trifinder"):
+    if prob._trifinder is None:
         tr = Triangulation(
             mesh.nodes[: mesh.n_vertices, 0], mesh.nodes[: mesh.n_vertices, 1], mesh.tri[:, :3]
         )
-        prob._trifinder = tr.get_trifinder()  # type: ignore[attr-defined]
-    e = prob._trifinder(x, r)  # type: ignore[attr-defined]
+        prob._trifinder = tr.get_trifinder()
+    e = np.asarray(prob._trifinder(x, r))
     if np.any(e < 0):
         bad = np.nonzero(e < 0)[0][:3]
         raise ValueError(f"points outside the mesh: {list(zip(x[bad], r[bad], strict=True))}")
@@ -142,7 +143,7 @@ def build_wall(prob: Problem) -> WallSampler:
     )
 
 
-def wall_shear_stress(prob: Problem, wall: WallSampler, U: Array, model) -> Array:
+def wall_shear_stress(prob: Problem, wall: WallSampler, U: Array, model: ViscosityModel) -> Array:
     """Signed WSS t.(2 mu D).n at wall edge midpoints, Pa (t = (n_r, -n_x): positive
     where the near-wall flow goes downstream)."""
     n2 = prob.disc.n2
@@ -193,7 +194,7 @@ def trim_outlet_zone(
     return kept, reversed_at_outlet
 
 
-def vertex_fields(prob: Problem, U: Array, model) -> tuple[Array, Array]:
+def vertex_fields(prob: Problem, U: Array, model: ViscosityModel) -> tuple[Array, Array]:
     """Shear rate and viscosity at the vertices (element-averaged), 1/s and Pa s."""
     mesh, d = prob.mesh, prob.disc
     n2 = d.n2

@@ -7,7 +7,9 @@ share one mesh, one sparsity pattern and one set of geometric factors.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Hashable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -15,6 +17,9 @@ from numpy.typing import NDArray
 from solver.axisym.assembly import Discretisation
 from solver.axisym.geometry import AxisymGeometry
 from solver.axisym.mesh import Mesh, MeshParameters, build_mesh
+
+if TYPE_CHECKING:
+    from matplotlib.tri import TriFinder
 
 Array = NDArray[np.float64]
 
@@ -30,6 +35,8 @@ class Problem:
     inlet_ux_dofs: NDArray[np.int64]
     inlet_r: Array  # radius of each inlet ux dof, m
     inlet_radius: float
+    _trifinder: TriFinder | None = field(default=None, init=False, repr=False, compare=False)
+    """Point location on the mesh, built on first use (postprocess._locate)."""
 
     def __post_init__(self) -> None:
         d = self.disc
@@ -53,10 +60,10 @@ class Problem:
         return 2.0 * flow_m3_s / (np.pi * R**2) * (1.0 - (self.inlet_r / R) ** 2)
 
 
-_CACHE: dict[tuple, Problem] = {}
+_CACHE: dict[tuple[Hashable, ...], Problem] = {}
 
 
-def _key(geom: AxisymGeometry, level: int, par: MeshParameters) -> tuple:
+def _key(geom: AxisymGeometry, level: int, par: MeshParameters) -> tuple[Hashable, ...]:
     return (
         geom.x_m.tobytes(),
         geom.r_m.tobytes(),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -123,7 +124,7 @@ class SteadyResult(_MeshCounts):
         x0 = self.markers_m.get("throat", self.separation_x_m[0] if self.separation_x_m else 0.0)
         return float(self.reattachment_x_m[-1] - x0)
 
-    def to_summary(self) -> dict:
+    def to_summary(self) -> dict[str, Any]:
         dp = self.pressure_drop_pa()
         rl = self.reattachment_length_m()
         return {
@@ -220,7 +221,7 @@ class TransientResult(_MeshCounts):
         xb = x_b if x_b is not None else self.markers_m.get("segment_end", self.axis_x_m[-1])
         return self.pressure_at(xa) - self.pressure_at(xb)
 
-    def to_summary(self) -> dict:
+    def to_summary(self) -> dict[str, Any]:
         dp = self.pressure_drop_pa()
         rea = [r for rs in self.reattachment_x_m for r in rs]
         return {

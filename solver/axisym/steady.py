@@ -163,7 +163,7 @@ def solve_steady(
     snap = make_snapshot(prob, U, model, 0.0)
     return SteadyResult(
         flow_m3_s=float(flow_m3_s),
-        model_name=getattr(model, "name", type(model).__name__),
+        model_name=model.name,
         axis_x_m=xs,
         axis_pressure_pa=p_sec,
         section_flow_m3_s=q_sec,

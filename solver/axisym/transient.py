@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -68,7 +69,7 @@ def solve_transient(
     model: ViscosityModel,
     settings: AxisymSettings | None = None,
     cycles: int = 1,
-    progress=None,
+    progress: Callable[[float], None] | None = None,
 ) -> TransientResult:
     """Run ``cycles`` periods of the periodic inputs (one period sampled at t_s);
     report the last.
@@ -232,7 +233,7 @@ def solve_transient(
     qin = np.array(rec_q)
     qscale = max(float(np.max(np.abs(qin))), 1e-300)
     return TransientResult(
-        model_name=getattr(model, "name", type(model).__name__),
+        model_name=model.name,
         t_s=np.array(rec_t),
         inlet_flow_m3_s=qin,
         outlet_pressure_pa=np.array(rec_p),
