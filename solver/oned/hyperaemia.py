@@ -14,6 +14,7 @@ rises by close to 1 / ratio (less the epicardial share of the resistance).
 
 from __future__ import annotations
 
+from collections.abc import Set
 from dataclasses import replace
 
 from solver.oned.network import CoronaryOutlet, Network, ResistanceOutlet, WindkesselOutlet
@@ -28,7 +29,7 @@ def apply_hyperaemia(net: Network, ratio: float) -> Network:
 
 
 def scale_microvascular_resistance(
-    net: Network, factor: float, outlets: set[str] | None = None
+    net: Network, factor: float, outlets: Set[str] | None = None
 ) -> Network:
     """A copy of the network with the coronary bed resistances of ``outlets`` (outlet
     segment names; None: every coronary outlet) times ``factor`` > 0."""
