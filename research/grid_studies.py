@@ -29,7 +29,7 @@ def oned_grid_study(case: CaseSpec, points: tuple[int, ...] = ONED_POINTS) -> di
     net = with_patient(base_network(), case)
     prof = lesion_profile(net, case)
     win = lesion_window(case.lesion.vessel, prof)
-    out = {"points": [], "t_s": [], "u_throat_m_s": [], "ffr": []}
+    out: dict[str, list] = {"points": [], "t_s": [], "u_throat_m_s": [], "ffr": []}
     for n in points:
         s = OneDSettings(points_per_segment=n)
         sol = solve_network(net, s, stenoses={win.segment: prof})
@@ -74,7 +74,7 @@ def plot_oned_grid(data: dict, path: Path) -> None:
 def axisym_grid_study(case: CaseSpec, oned: OneDStage, levels=(0, 1, 2, 3)):
     """Steady Newtonian solves at the mean hyperaemic 2D inflow on each mesh level."""
     from research.axisym_grid_study import run_grid_study
-    from solver.pipeline.axisym_stage import axisym_geometry
+    from solver.pipeline.lesion_domain import axisym_geometry
     from solver.rheology import default_model
 
     geom = axisym_geometry(oned)
