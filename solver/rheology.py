@@ -365,6 +365,7 @@ def from_parameters(name: str, **overrides: float | None) -> ViscosityModel:
     unknown = set(given) - set(base.parameters())
     if unknown:
         raise ValueError(f"{sorted(unknown)[0]}: unknown parameter of rheology model {name!r}")
+    # every model is a dataclass; the ViscosityModel protocol does not say so
     return replace(base, **given)  # type: ignore[type-var]
 
 

@@ -111,7 +111,7 @@ def characteristic_impedance(
     return rho * c0 / area
 
 
-def _number(label: str, key: str, value: Any) -> float:
+def _number(label: str | None, key: str, value: Any) -> float:
     if isinstance(value, bool):
         raise NetworkError(label, f"openBF key {key!r} must be a number, got {value!r}")
     try:
@@ -222,8 +222,8 @@ def network_from_openbf(doc: dict[str, Any], base_dir: Path, name: str | None = 
         raise NetworkError(None, "not an openBF configuration (needs a 'network' list of vessels)")
     project = str(doc.get("project_name", name or "openbf"))
     blood_cfg = doc.get("blood") or {}
-    rho = _number(None, "blood.rho", blood_cfg.get("rho", 1060.0))  # type: ignore[arg-type]
-    mu = _number(None, "blood.mu", blood_cfg.get("mu", 0.004))  # type: ignore[arg-type]
+    rho = _number(None, "blood.rho", blood_cfg.get("rho", 1060.0))
+    mu = _number(None, "blood.mu", blood_cfg.get("mu", 0.004))
 
     gammas: dict[float, str] = {}
     segments: list[Segment] = []
