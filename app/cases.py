@@ -13,12 +13,20 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from app import result_store
+from app.db import rows_changed
 from app.models import Case, utcnow
 from app.queue import Enqueuer, plan_task_ids
 from app.schemas import CaseLinks, CaseStatus
 from solver.results import IndexSet, Waveform
 from solver.spec import CaseSpec
-from solver.vocabulary import SOLVER_VERSION, TERMINAL_STATUSES, CaseState, Stage
+from solver.vocabulary import (
+    SOLVER_VERSION,
+    TERMINAL_STATUSES,
+    CaseState,
+    Fidelity,
+    Rheology,
+    Stage,
+)
 
 log = logging.getLogger(__name__)
 
@@ -38,11 +46,13 @@ def request_hash(spec: CaseSpec) -> str:
     return hashlib.sha256(canonical.encode()).hexdigest()
 
 
-def _aware(dt: datetime | None) -> datetime | None:
+def _aware(dt: datetime) -> datetime:
     """SQLite returns naive datetimes; everything stored is UTC."""
-    if dt is not None and dt.tzinfo is None:
-        return dt.replace(tzinfo=UTC)
-    return dt
+    return dt.replace(tzinfo=UTC) if dt.tzinfo is None else dt
+
+
+def _aware_or_none(dt: datetime | None) -> datetime | None:
+    return None if dt is None else _aware(dt)
 
 
 def _utc_filter(dt: datetime, dialect: str) -> datetime:
@@ -67,17 +77,17 @@ def status_of(case: Case) -> CaseStatus:
     spec = case.inputs
     return CaseStatus(
         id=case.id,
-        status=case.status,
+        status=CaseState(case.status),
         stage=case.stage,
         progress_percent=round(min(max(case.progress, 0.0), 100.0), 2),
         error=case.error,
-        fidelity=spec.get("fidelity", "1d+2d"),
-        rheology=[r["model"] for r in spec.get("rheology", [])],
+        fidelity=Fidelity(spec.get("fidelity", Fidelity.ONED_AXISYM)),
+        rheology=[Rheology(r["model"]) for r in spec.get("rheology", [])],
         solver_version=case.solver_version,
         created_at=_aware(case.created_at),
         updated_at=_aware(case.updated_at),
-        started_at=_aware(case.started_at),
-        finished_at=_aware(case.finished_at),
+        started_at=_aware_or_none(case.started_at),
+        finished_at=_aware_or_none(case.finished_at),
         links=CaseLinks(
             self=base,
             result=f"{base}/result",
@@ -195,7 +205,7 @@ def cancel_case(session: Session, enqueuer: Enqueuer, case: Case) -> bool:
     )
     session.commit()
     session.refresh(case)
-    if done.rowcount == 0:
+    if rows_changed(done) == 0:
         return False
     enqueuer.revoke(list((case.task_ids or {}).values()))
     return True
@@ -236,7 +246,7 @@ def requeue_stale(
             .values(task_ids=plan, enqueued_at=None)
         )
         session.commit()
-        if moved.rowcount:
+        if rows_changed(moved):
             session.refresh(case)
             count += enqueue(session, enqueuer, case)
     return count

@@ -7,7 +7,6 @@ from collections.abc import Callable
 from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 
-import solver
 from app.api import cases, health
 from app.dashboard import router as dashboard_router
 from app.db import session_factory
@@ -15,6 +14,7 @@ from app.problems import install_problem_handlers, problem_media_types
 from app.queue import CeleryEnqueuer, Enqueuer
 from app.settings import Settings, get_settings
 from solver.spec import CaseSpec
+from solver.vocabulary import SOLVER_VERSION
 
 DESCRIPTION = """\
 Estimates FFR, iFR, Pd/Pa, dPR and the pressure drop of a coronary stenosis from
@@ -43,7 +43,7 @@ def create_app(
     settings.ensure_local_dirs()
     app = FastAPI(
         title="coroflow",
-        version=solver.__version__,
+        version=SOLVER_VERSION,
         description=DESCRIPTION,
         openapi_tags=[
             {"name": "cases", "description": "Submit cases and read their results."},

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import logging
 import uuid
+from collections.abc import Sequence
 from typing import Protocol
 
 from celery import Celery, chain, chord, group
@@ -63,7 +64,7 @@ def build_celery(settings: Settings, include: list[str] | None = None) -> Celery
     return celery
 
 
-def plan_task_ids(fidelity: str, rheologies: list[str]) -> dict[str, str]:
+def plan_task_ids(fidelity: str, rheologies: Sequence[str]) -> dict[str, str]:
     """Fresh task ids for a case's canvas, keyed by stage name.
 
     They are stored with the case *before* it is enqueued: a task whose id is not

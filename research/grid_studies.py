@@ -76,9 +76,10 @@ def axisym_grid_study(case: CaseSpec, oned: OneDStage, levels=(0, 1, 2, 3)):
     from research.axisym_grid_study import run_grid_study
     from solver.pipeline.lesion_domain import axisym_geometry
     from solver.rheology import default_model
+    from solver.vocabulary import Condition
 
     geom = axisym_geometry(oned)
-    q = float(np.mean(oned.traces["hyperaemia"].q_inflow_m3_s))
+    q = float(np.mean(oned.traces[Condition.HYPERAEMIA].q_inflow_m3_s))
     xs = (geom.markers_m["segment_start"], geom.markers_m["segment_end"])
     study = run_grid_study(geom, q, default_model("newtonian"), levels, pressure_sections_m=xs)
     study.description = (

@@ -100,10 +100,11 @@ def _oned_task(case_json: dict, path: str) -> tuple[str, float]:
 def _axisym_task(case_json: dict, oned_path: str, rheology: str, path: str) -> tuple[str, float]:
     from solver.pipeline.axisym_stage import run_axisym_stage
     from solver.pipeline.stages import OneDStage
+    from solver.vocabulary import Rheology
 
     t0 = time.perf_counter()
     oned = OneDStage.from_dict(json.loads(Path(oned_path).read_text()))
-    st = run_axisym_stage(CaseSpec.model_validate(case_json), oned, rheology)
+    st = run_axisym_stage(CaseSpec.model_validate(case_json), oned, Rheology(rheology))
     _write_json(Path(path), st.to_dict())
     return path, time.perf_counter() - t0
 

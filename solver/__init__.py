@@ -9,9 +9,13 @@ Sub-packages and modules, one idea each:
 - :mod:`solver.axisym`     2D axisymmetric Navier-Stokes solver of the lesion
 - :mod:`solver.indices`    FFR, iFR, Pd/Pa, dPR and pressure drop from waveforms
 - :mod:`solver.pipeline`   the case pipeline: 1D -> coupling -> 2D -> indices
-- :mod:`solver.results`    the result objects the pipeline returns
+- :mod:`solver.results`    the result objects the pipeline returns (the result contract)
+- :mod:`solver.vocabulary` the names every layer shares (statuses, stages, units, ...)
 
 SI units inside the solver; mmHg, ml/s and mm appear only at the edges (spec, results).
 """
 
-__version__ = "0.1.0"
+from solver.vocabulary import SOLVER_VERSION
+
+__version__ = SOLVER_VERSION
+"""The package version (``pyproject.toml``), as the results and the API report it."""

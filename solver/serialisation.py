@@ -8,7 +8,6 @@ field, so a new field serialises as soon as it is declared.
 
 from __future__ import annotations
 
-from functools import cache
 from typing import Annotated, Any, Self
 
 import numpy as np
@@ -32,9 +31,15 @@ FloatArray = Annotated[
 """A float64 array field: a list of floats in JSON."""
 
 
-@cache
+_ADAPTERS: dict[type, TypeAdapter[Any]] = {}
+
+
 def _adapter(cls: type) -> TypeAdapter[Any]:
-    return TypeAdapter(cls)
+    """The TypeAdapter of a class, built once (building one compiles a schema)."""
+    adapter = _ADAPTERS.get(cls)
+    if adapter is None:
+        adapter = _ADAPTERS[cls] = TypeAdapter(cls)
+    return adapter
 
 
 class JsonDataclass:

@@ -16,6 +16,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from solver.vocabulary import RHEOLOGY_NAMES as RHEOLOGY_NAMES  # re-exported
+from solver.vocabulary import Rheology
 
 CoronarySegment = Literal[
     "left_main",
@@ -322,7 +323,7 @@ class CaseSpec(StrictModel):
     lesion: LesionSpec
     patient: PatientSpec = PatientSpec()
     rheology: list[RheologyChoice] = Field(
-        default_factory=lambda: [NewtonianChoice(model="newtonian")],
+        default_factory=lambda: list[RheologyChoice]([NewtonianChoice(model="newtonian")]),
         min_length=1,
         max_length=4,
         description="Rheology models to run (any subset of the four, each at most once).",
@@ -340,8 +341,9 @@ class CaseSpec(StrictModel):
         return self
 
     @property
-    def rheology_names(self) -> list[str]:
-        return [choice.model for choice in self.rheology]
+    def rheology_names(self) -> list[Rheology]:
+        """The rheology models the case runs, in the order it asked for them."""
+        return [Rheology(choice.model) for choice in self.rheology]
 
 
 EXAMPLE_CASE: dict = {

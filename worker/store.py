@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 from sqlalchemy import select, update
 
-from app.db import session_scope
+from app.db import rows_changed, session_scope
 from app.models import Case, CaseStage, utcnow
 from app.result_store import write_result
 from solver.results import CaseResult
@@ -116,7 +116,7 @@ class ProgressWriter:
                 .where(Case.id == self.case_id, Case.status == CaseState.RUNNING)
                 .values(progress=min(overall, 99.0), updated_at=utcnow())
             )
-            if moved.rowcount == 0:
+            if rows_changed(moved) == 0:
                 raise CaseGone(self.case_id)
 
 
@@ -171,7 +171,7 @@ def store_result(db_url: str, case_id: str, result: CaseResult) -> bool:
                 solver_version=result.solver_version,
             )
         )
-        if moved.rowcount == 0:
+        if rows_changed(moved) == 0:
             s.rollback()
             return False
         write_result(s, case_id, result)

@@ -34,7 +34,14 @@ from solver.pipeline import CaseFailed, CaseInputError
 from solver.pipeline.axisym_stage import COUPLING_SHARE, LESION_SHARE
 from solver.pipeline.stages import Progress, progress_span
 from solver.spec import CaseSpec
-from solver.vocabulary import CaseState, Stage, axisym_stage, axisym_stage_rheology, per_rheology
+from solver.vocabulary import (
+    CaseState,
+    Rheology,
+    Stage,
+    axisym_stage,
+    axisym_stage_rheology,
+    per_rheology,
+)
 from worker import store
 from worker.celery_app import celery, settings
 from worker.sweep import sweep
@@ -145,21 +152,22 @@ def axisym(self: Task, case_id: str, rheology: str) -> str:
     two-way re-run (two-way coupling), the 2D model over the cycle; the first two are
     stored as checkpoints and not recomputed on a redelivery."""
     stage = axisym_stage(rheology)
+    model = Rheology(rheology)
 
     def compute(claim: store.Claim, progress: Progress) -> dict:
         spec = CaseSpec.model_validate(claim.inputs)
         oned_stage = pipeline.OneDStage.from_dict(claim.outputs[Stage.ONED])
         lesion = two_way = None
         if pipeline.needs_lesion_stage(spec):
-            name = per_rheology(Stage.LESION, rheology)
+            name = per_rheology(Stage.LESION, model)
             if name in claim.outputs:
                 lesion = pipeline.LesionStage.from_dict(claim.outputs[name])
             else:
                 span = progress_span(progress, stage, 0.0, LESION_SHARE)
-                lesion = pipeline.run_lesion_stage(spec, oned_stage, rheology, span)
+                lesion = pipeline.run_lesion_stage(spec, oned_stage, model, span)
                 store.save_checkpoint(settings.database_url, case_id, name, lesion.to_dict())
         if spec.numerics.resolved_coupling == "two_way":
-            name = per_rheology(Stage.COUPLING, rheology)
+            name = per_rheology(Stage.COUPLING, model)
             if name in claim.outputs:
                 two_way = pipeline.TwoWayStage.from_dict(claim.outputs[name])
             else:
@@ -167,9 +175,7 @@ def axisym(self: Task, case_id: str, rheology: str) -> str:
                 span = progress_span(progress, stage, LESION_SHARE, COUPLING_SHARE)
                 two_way = pipeline.run_two_way_stage(spec, oned_stage, lesion, span)
                 store.save_checkpoint(settings.database_url, case_id, name, two_way.to_dict())
-        return pipeline.run_from_stages(
-            spec, oned_stage, rheology, lesion, two_way, progress
-        ).to_dict()
+        return pipeline.run_from_stages(spec, oned_stage, model, lesion, two_way, progress).to_dict()
 
     return _run_stage(self, case_id, stage, compute)
 

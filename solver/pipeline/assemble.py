@@ -17,7 +17,6 @@ from collections.abc import Sequence
 
 import numpy as np
 
-import solver
 from solver.indices import (
     WaveformError,
     classify_ffr,
@@ -31,6 +30,16 @@ from solver.pipeline.traces import Trace
 from solver.results import CaseResult, IndexSet, Waveform
 from solver.spec import CaseSpec
 from solver.units import M3_TO_ML, PA_TO_MMHG
+from solver.vocabulary import (
+    ONED_RHEOLOGY,
+    QUANTITY_UNITS,
+    Classification,
+    Condition,
+    Fidelity,
+    Rheology,
+    WaveformLocation,
+    WaveformQuantity,
+)
 
 AGREEMENT_LIMIT: float = 0.05
 """Largest 1D-vs-2D difference in FFR or iFR accepted without a warning."""
@@ -42,9 +51,9 @@ is the 2D loss minus the 1D loss at the 1D lesion flow (one-way coupling)."""
 
 
 def index_row(
-    condition: str,
-    rheology: str,
-    fidelity: str,
+    condition: Condition,
+    rheology: Rheology,
+    fidelity: Fidelity,
     trace: Trace,
     aortic_pa: np.ndarray,
     period_s: float,
@@ -55,10 +64,10 @@ def index_row(
     pd = trace.p_d_pa * PA_TO_MMHG
     q = float(np.mean(trace.q_lesion_m3_s)) * M3_TO_ML
     try:
-        if condition == "rest":
+        if condition == Condition.REST:
             r = rest_indices(t, pa, pd, period_s, timing=aortic_pa * PA_TO_MMHG)
             return IndexSet(
-                condition="rest",
+                condition=Condition.REST,
                 rheology=rheology,
                 fidelity=fidelity,
                 ifr=r.ifr,
@@ -69,7 +78,7 @@ def index_row(
                 mean_pa_mmhg=r.mean_pa_mmhg,
                 mean_pd_mmhg=r.mean_pd_mmhg,
                 mean_flow_ml_s=q,
-                classification=classify_ifr(r.ifr),
+                classification=_classification(classify_ifr(r.ifr)),
             )
         h = hyperaemia_indices(t, pa, pd, period_s)
     except WaveformError as exc:
@@ -77,7 +86,7 @@ def index_row(
             f"indices ({condition}, {rheology}, {fidelity}) could not be computed: {exc}"
         ) from exc
     return IndexSet(
-        condition="hyperaemia",
+        condition=Condition.HYPERAEMIA,
         rheology=rheology,
         fidelity=fidelity,
         ffr=h.ffr,
@@ -86,8 +95,12 @@ def index_row(
         mean_pa_mmhg=h.mean_pa_mmhg,
         mean_pd_mmhg=h.mean_pd_mmhg,
         mean_flow_ml_s=q,
-        classification=classify_ffr(h.ffr),
+        classification=_classification(classify_ffr(h.ffr)),
     )
+
+
+def _classification(name: str | None) -> Classification | None:
+    return None if name is None else Classification(name)
 
 
 def drop_negative_indices(row: IndexSet) -> tuple[IndexSet, list[str]]:
@@ -109,41 +122,44 @@ def drop_negative_indices(row: IndexSet) -> tuple[IndexSet, list[str]]:
     return row.model_copy(update=dict.fromkeys(bad)), [warning]
 
 
-def _waveforms(cond: str, rheology: str, fidelity: str, tr: Trace) -> list[Waveform]:
+def _waveforms(
+    cond: Condition, rheology: Rheology, fidelity: Fidelity, tr: Trace
+) -> list[Waveform]:
     t = [round(float(v), 5) for v in tr.t_s]
+    pressure, flow = WaveformQuantity.PRESSURE, WaveformQuantity.FLOW
 
-    def wf(location: str, quantity: str, unit: str, values: np.ndarray) -> Waveform:
+    def wf(location: WaveformLocation, quantity: WaveformQuantity, values: np.ndarray) -> Waveform:
         return Waveform(
             condition=cond,
             rheology=rheology,
             fidelity=fidelity,
             location=location,
             quantity=quantity,
-            unit=unit,
+            unit=QUANTITY_UNITS[quantity],
             t_s=t,
             values=[round(float(v), 4) for v in values],
         )
 
     out = [
-        wf("lesion_proximal", "pressure", "mmHg", tr.p_a_pa * PA_TO_MMHG),
-        wf("lesion_distal", "pressure", "mmHg", tr.p_d_pa * PA_TO_MMHG),
-        wf("lesion", "flow", "ml/s", tr.q_lesion_m3_s * M3_TO_ML),
+        wf(WaveformLocation.LESION_PROXIMAL, pressure, tr.p_a_pa * PA_TO_MMHG),
+        wf(WaveformLocation.LESION_DISTAL, pressure, tr.p_d_pa * PA_TO_MMHG),
+        wf(WaveformLocation.LESION, flow, tr.q_lesion_m3_s * M3_TO_ML),
     ]
     if tr.p_aortic_pa.size:
-        out.append(wf("aortic_root", "pressure", "mmHg", tr.p_aortic_pa * PA_TO_MMHG))
+        out.append(wf(WaveformLocation.AORTIC_ROOT, pressure, tr.p_aortic_pa * PA_TO_MMHG))
     return out
 
 
 def agreement_warnings(rows: Sequence[IndexSet]) -> list[str]:
     """Warnings for 2D rows whose FFR / iFR differ from the 1D row by > AGREEMENT_LIMIT."""
     out = []
-    ref = {r.condition: r for r in rows if r.fidelity == "1d"}
+    ref = {r.condition: r for r in rows if r.fidelity == Fidelity.ONED}
     for r in rows:
-        if r.fidelity == "1d" or r.condition not in ref:
+        if r.fidelity == Fidelity.ONED or r.condition not in ref:
             continue
         name, a, b = (
             ("FFR", r.ffr, ref[r.condition].ffr)
-            if r.condition == "hyperaemia"
+            if r.condition == Condition.HYPERAEMIA
             else ("iFR", r.ifr, ref[r.condition].ifr)
         )
         if a is None or b is None or abs(a - b) <= AGREEMENT_LIMIT:
@@ -153,7 +169,7 @@ def agreement_warnings(rows: Sequence[IndexSet]) -> list[str]:
             f"(Newtonian) {b:.3f}: they differ by {abs(a - b):.3f} > {AGREEMENT_LIMIT}; "
             "the 1D lesion model (an area profile without separation loss, or the lumped "
             "Young-Tsai fallback) misses the local flow that the 2D model resolves"
-            + (" and the non-Newtonian viscosity" if r.rheology != "newtonian" else "")
+            + (" and the non-Newtonian viscosity" if r.rheology != ONED_RHEOLOGY else "")
             + ": prefer the 2D value"
         )
     return out
@@ -170,9 +186,9 @@ def loss_consistency_warnings(
     strongly through a severe lesion."""
     coupling = coupling or {}
     out = []
-    ref = {r.condition: r for r in rows if r.fidelity == "1d"}
+    ref = {r.condition: r for r in rows if r.fidelity == Fidelity.ONED}
     for r in rows:
-        if r.fidelity == "1d" or r.condition not in ref:
+        if r.fidelity == Fidelity.ONED or r.condition not in ref:
             continue
         a, b = r.mean_pa_mmhg, ref[r.condition].mean_pa_mmhg
         if abs(a - b) <= PA_CONSISTENCY_LIMIT_MMHG:
@@ -199,7 +215,7 @@ def loss_consistency_warnings(
 
 
 def _coupling_of(ax: AxisymStage) -> str:
-    stats = next(iter(ax.statistics.values()), {}) if ax.statistics else {}
+    stats: dict[str, object] = next(iter(ax.statistics.values()), {})
     return str(stats.get("coupling", "one_way"))
 
 
@@ -216,17 +232,17 @@ def assemble_result(
     axisym = sorted(axisym, key=lambda ax: order[ax.rheology])
     for cond in CONDITIONS:
         tr1 = oned.traces[cond]
-        rows.append(index_row(cond, "newtonian", "1d", tr1, tr1.p_aortic_pa, T))
-        waves += _waveforms(cond, "newtonian", "1d", tr1)
+        rows.append(index_row(cond, ONED_RHEOLOGY, Fidelity.ONED, tr1, tr1.p_aortic_pa, T))
+        waves += _waveforms(cond, ONED_RHEOLOGY, Fidelity.ONED, tr1)
         for ax in axisym:
             tr2 = ax.traces[cond]
-            rows.append(index_row(cond, ax.rheology, "1d+2d", tr2, tr1.p_aortic_pa, T))
-            waves += _waveforms(cond, ax.rheology, "1d+2d", tr2)
+            rows.append(index_row(cond, ax.rheology, Fidelity.ONED_AXISYM, tr2, tr1.p_aortic_pa, T))
+            waves += _waveforms(cond, ax.rheology, Fidelity.ONED_AXISYM, tr2)
     warnings = list(oned.warnings)
     for ax in axisym:
         warnings += [f"{ax.rheology}: {w}" for w in ax.warnings]
     missing = [n for n in case.rheology_names if n not in {ax.rheology for ax in axisym}]
-    if case.fidelity == "1d+2d" and missing:
+    if case.fidelity == Fidelity.ONED_AXISYM.value and missing:
         warnings.append(f"2D results missing for: {', '.join(missing)}")
     checked = [drop_negative_indices(r) for r in rows]
     rows = [r for r, _ in checked]
@@ -234,7 +250,7 @@ def assemble_result(
     warnings += agreement_warnings(rows)
     warnings += loss_consistency_warnings(rows, {ax.rheology: _coupling_of(ax) for ax in axisym})
     w = oned.window
-    stats = {
+    stats: dict[str, object] = {
         "period_s": T,
         "lesion_segment": w.segment,
         "measuring_points_mm": {"pa": w.x_pa_m * 1e3, "pd": w.x_pd_m * 1e3},
@@ -246,5 +262,4 @@ def assemble_result(
         waveforms=waves,
         statistics=stats,
         warnings=warnings,
-        solver_version=f"coroflow {solver.__version__}",
     )

@@ -41,7 +41,7 @@ from solver.pipeline.traces import Trace, resample_periodic
 from solver.pipeline.two_way import run_two_way_stage
 from solver.spec import CaseSpec
 from solver.units import PA_TO_MMHG
-from solver.vocabulary import Stage, per_rheology
+from solver.vocabulary import Condition, Rheology, Stage, per_rheology
 
 if TYPE_CHECKING:
     from solver.axisym import AxisymGeometry, TransientResult
@@ -65,6 +65,8 @@ def _series(
     In incompressible flow a uniform pressure shift leaves the velocity unchanged, so
     this equals imposing p_1D - recovery at the outlet. ``r_ext`` x Q moves the match
     from the 2D outlet back to the section of the 1D outlet point (:class:`LesionDomain`)."""
+    if res.axis_recovery_pa is None:
+        raise CaseFailed("the 2D transient run returned no pressure-recovery data")
     y = (
         np.asarray(res.pressure_at(x_m), dtype=float)
         - res.axis_recovery_pa[:, -1]
@@ -94,15 +96,15 @@ def _transient(
     cycles: int,
     stage: str,
     progress: Progress,
-    rheology: str,
-) -> tuple[dict[str, Trace], dict[str, dict[str, Any]], dict[str, Any]]:
+    rheology: Rheology,
+) -> tuple[dict[Condition, Trace], dict[str, dict[str, Any]], dict[str, Any]]:
     """Time-stepped 2D model over the cycle at each condition (Picard per step: the
     semi-implicit step blew up in diastole for a 70 % lesion at level 0)."""
     from solver.axisym import SolverDivergedError, solve_transient
 
     settings = dataclasses.replace(domain.settings, transient_nonlinear="picard")
     geom, period, r_ext = domain.geom, driving.period_s, domain.r_ext_pa_s_m3
-    traces: dict[str, Trace] = {}
+    traces: dict[Condition, Trace] = {}
     stats: dict[str, dict[str, Any]] = {}
     flow_field: dict[str, Any] = {}
     for i, cond in enumerate(CONDITIONS):
@@ -149,7 +151,7 @@ def extrapolation_warnings(lesion: LesionStage, driving: OneDStage) -> list[str]
 
 def _quasi_steady(
     driving: OneDStage, domain: LesionDomain, lesion: LesionStage
-) -> tuple[dict[str, Trace], dict[str, dict[str, Any]], dict[str, Any]]:
+) -> tuple[dict[Condition, Trace], dict[str, dict[str, Any]], dict[str, Any]]:
     """The cycle rebuilt from the 1D traces and the steady dp(Q) curves (quasi_steady.py)."""
     solved = lesion.solved_m3_s
     curve_ab = qs.PressureDropCurve(solved, lesion.dp_ab_pa)
@@ -172,7 +174,8 @@ def _quasi_steady(
         "inertance_ab_pa_s2_m3": l_ab,
         "peak_velocity_m_s": summary["peak_velocity_m_s"],
     }
-    traces, stats = {}, {}
+    traces: dict[Condition, Trace] = {}
+    stats: dict[str, dict[str, Any]] = {}
     for cond in CONDITIONS:
         tr1 = driving.traces[cond]
         pa, pd = qs.rebuild(
@@ -193,7 +196,7 @@ def _quasi_steady(
 def run_cycle_stage(
     case: CaseSpec,
     driving: OneDStage,
-    rheology: str,
+    rheology: Rheology,
     lesion: LesionStage | None = None,
     coupling_fit: dict[str, Any] | None = None,
     progress: Progress | None = None,
@@ -246,7 +249,7 @@ COUPLING_SHARE: float = 80.0
 
 
 def run_axisym_stage(
-    case: CaseSpec, oned: OneDStage, rheology: str, progress: Progress | None = None
+    case: CaseSpec, oned: OneDStage, rheology: Rheology, progress: Progress | None = None
 ) -> AxisymStage:
     """The 2D chain of one rheology, in a line: lesion stage -> two-way re-run (two-way
     coupling) -> the 2D model over the cycle driven by it. Progress is reported as
@@ -274,7 +277,7 @@ def run_axisym_stage(
 def run_from_stages(
     case: CaseSpec,
     oned: OneDStage,
-    rheology: str,
+    rheology: Rheology,
     lesion: LesionStage | None,
     two_way: TwoWayStage | None,
     progress: Progress | None = None,

@@ -22,6 +22,7 @@ import numpy as np  # noqa: E402
 from solver.indices import WaveformError, find_diastole  # noqa: E402
 from solver.pipeline.flow_field import as_arrays  # noqa: E402
 from solver.results import CaseResult, Waveform  # noqa: E402
+from solver.vocabulary import Fidelity, Rheology  # noqa: E402
 
 COND_TITLE = {"rest": "Rest", "hyperaemia": "Hyperaemia"}
 
@@ -34,8 +35,8 @@ def _label(w: Waveform) -> str:
     return "1D" if w.fidelity == "1d" else f"2D {w.rheology}"
 
 
-def _series_keys(res: CaseResult) -> list[tuple[str, str]]:
-    keys = []
+def _series_keys(res: CaseResult) -> list[tuple[Fidelity, Rheology]]:
+    keys: list[tuple[Fidelity, Rheology]] = []
     for w in res.waveforms:
         k = (w.fidelity, w.rheology)
         if w.location != "aortic_root" and k not in keys:

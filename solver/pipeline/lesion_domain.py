@@ -16,13 +16,14 @@ from solver.pipeline.errors import CaseInputError
 from solver.pipeline.lesion_loss import reference_resistance
 from solver.pipeline.stages import OneDStage
 from solver.spec import CaseSpec, RheologyChoice
+from solver.vocabulary import Rheology
 
 if TYPE_CHECKING:
     from solver.axisym import AxisymGeometry, AxisymSettings
     from solver.rheology import ViscosityModel
 
 
-def rheology_choice(case: CaseSpec, name: str) -> RheologyChoice:
+def rheology_choice(case: CaseSpec, name: Rheology) -> RheologyChoice:
     """The case's choice (parameters) of the rheology model ``name``."""
     for choice in case.rheology:
         if choice.model == name:
@@ -75,7 +76,7 @@ class LesionDomain:
         return (self.geom.markers_m["lesion_start"], self.geom.markers_m["lesion_end"])
 
 
-def lesion_domain(case: CaseSpec, oned: OneDStage, rheology: str) -> LesionDomain:
+def lesion_domain(case: CaseSpec, oned: OneDStage, rheology: Rheology) -> LesionDomain:
     """The 2D domain of ``rheology`` for the case's lesion window."""
     from solver.pipeline.network_setup import base_network
     from solver.rheology import from_choice

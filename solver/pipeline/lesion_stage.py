@@ -18,7 +18,7 @@ from solver.pipeline.lesion_domain import LesionDomain, lesion_domain
 from solver.pipeline.stages import CONDITIONS, LesionStage, OneDStage, Progress, no_progress
 from solver.spec import CaseSpec
 from solver.units import PA_TO_MMHG
-from solver.vocabulary import Stage, per_rheology
+from solver.vocabulary import Rheology, Stage, per_rheology
 
 TWO_WAY_FLOW_HEADROOM: float = 1.3
 """Two way, steady solves reach this factor times the one-way peak flow: the flow rises
@@ -70,7 +70,7 @@ def characterise(domain: LesionDomain, oned: OneDStage, headroom: float = 1.0) -
     flow_field["separation_x_m"] = [float(v) for v in last.separation_x_m]
     flow_field["reattachment_x_m"] = [float(v) for v in last.reattachment_x_m]
     return LesionStage(
-        rheology=model.name,
+        rheology=Rheology(model.name),
         solved_m3_s=solved,
         dp_ab_pa=dab,
         dp_bo_pa=dbo,
@@ -89,7 +89,7 @@ def needs_lesion_stage(case: CaseSpec) -> bool:
 
 
 def run_lesion_stage(
-    case: CaseSpec, oned: OneDStage, rheology: str, progress: Progress | None = None
+    case: CaseSpec, oned: OneDStage, rheology: Rheology, progress: Progress | None = None
 ) -> LesionStage:
     """The lesion's steady 2D curves for one rheology (headroom for the two-way flow).
 

@@ -34,10 +34,7 @@ from solver.units import MMHG_TO_PA
 @lru_cache(maxsize=1)
 def base_network() -> Network:
     """The default network (read once per process)."""
-    try:
-        from solver.oned import default_network
-    except ImportError:  # exported from solver.oned by its owner; the loader lives here
-        from solver.oned.network_file import default_network
+    from solver.oned import default_network
 
     return default_network()
 
@@ -46,6 +43,7 @@ def with_patient(net: Network, case: CaseSpec) -> Network:
     """The network with the patient's inlet (pressures, heart rate, cardiac output)."""
     pat = case.patient
     inlet = net.inlet
+    period: float | None
     if isinstance(inlet, SigmoidPressureInlet):
         inlet = dataclasses.replace(
             inlet,

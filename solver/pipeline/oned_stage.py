@@ -6,7 +6,9 @@ import dataclasses
 import os
 import threading
 import time
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor, wait
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,12 +27,17 @@ from solver.pipeline.traces import Trace, cycle_grid, resample_periodic
 from solver.spec import CaseSpec, NumericsSpec
 from solver.units import PA_TO_MMHG
 
+if TYPE_CHECKING:
+    from solver.geometry import StenosisProfile
+    from solver.oned import OneDSettings, OneDSolution
+    from solver.oned.network import Network
 
-def oned_settings(numerics: NumericsSpec):
+
+def oned_settings(numerics: NumericsSpec) -> OneDSettings:
     """1D solver settings from the case's numerics overrides (None = solver default)."""
     from solver.oned import OneDSettings
 
-    kw = {}
+    kw: dict[str, Any] = {}
     if numerics.oned_points_per_segment is not None:
         kw["points_per_segment"] = numerics.oned_points_per_segment
     if numerics.oned_max_cycles is not None:
@@ -47,7 +54,13 @@ def _inlet_segment(net) -> str:
     raise CaseFailed(f"network {net.name!r} has no segment at its inlet node")
 
 
-def _solve(net, settings, stenoses, condition: str, report) -> tuple[object, float]:
+def _solve(
+    net: Network,
+    settings: OneDSettings,
+    stenoses: dict[str, StenosisProfile],
+    condition: str,
+    report: Callable[[float], None],
+) -> tuple[OneDSolution, float]:
     from solver.oned import solve_network
 
     t0 = time.perf_counter()
@@ -90,7 +103,7 @@ def _trace(sol, net, window, period: float) -> Trace:
         return resample_periodic(sol.t_s, y, period, grid)
 
     seg = window.segment
-    if getattr(sol, "inlet_pressure_pa", None) is not None:
+    if sol.inlet_pressure_pa is not None:
         aortic = resample_periodic(sol.t_s, sol.inlet_pressure_pa, period, grid)
     else:
         aortic = sample(_inlet_segment(net), 0.0, "pressure")
@@ -168,7 +181,7 @@ def _autoregulated_rest(
         runs += 1
         return sol, wall, float(sol.mean(window.segment, window.x_inflow_m, "flow"))
 
-    def update(sol, factor: float, q: float) -> float:
+    def update(sol: OneDSolution, factor: float, q: float, target: float) -> float:
         """Next factor: the bed passes q = p_out / (factor R_bed); at the target flow
         the lesion loses (target / q)^2 times as much (convective loss dominant), so
         p_out' = Pa - (Pa - p_out) (target / q)^2 and factor' = factor (p_out' / p_out)
@@ -193,7 +206,7 @@ def _autoregulated_rest(
     else:
         sol, wall, q = solve(factor)
     while abs(q / target - 1.0) > AUTOREGULATION_TOLERANCE and runs < AUTOREGULATION_MAX_RUNS:
-        new = min(1.0, max(auto.floor, update(sol, factor, q)))
+        new = min(1.0, max(auto.floor, update(sol, factor, q, target)))
         if new == factor:
             break  # at the floor: the reserve is exhausted
         factor = new
@@ -261,7 +274,7 @@ def _run_conditions(nets, settings, window, profile, period, progress, threads, 
         raise
     finally:
         pool.shutdown(wait=True)
-    errors = [f.exception() for f in futures.values() if f.exception() is not None]
+    errors = [e for f in futures.values() if (e := f.exception()) is not None]
     real = [e for e in errors if not isinstance(e, _SiblingFailed)]
     if real:
         raise real[0]
@@ -304,8 +317,9 @@ def run_oned_stage(
     period = period_of(net_rest)
     settings = oned_settings(case.numerics)
     if lumped_loss is not None:
+        a, b, inertance = (float(v) for v in lumped_loss)
         settings = dataclasses.replace(
-            settings, stenosis_model="lumped", lumped_loss=tuple(float(v) for v in lumped_loss)
+            settings, stenosis_model="lumped", lumped_loss=(a, b, inertance)
         )
     nets = {
         "rest": net_rest,

@@ -30,7 +30,7 @@ from typing import Any
 from solver.pipeline.coupling import LesionWindow
 from solver.pipeline.traces import Trace
 from solver.serialisation import FloatArray, JsonDataclass
-from solver.vocabulary import CONDITIONS, Rheology
+from solver.vocabulary import CONDITIONS, Condition, Rheology
 
 __all__ = [
     "CONDITIONS",
@@ -74,7 +74,7 @@ class OneDStage(JsonDataclass):
 
     period_s: float
     window: LesionWindow
-    traces: dict[str, Trace]
+    traces: dict[Condition, Trace]
     statistics: dict[str, Any] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
 
@@ -140,7 +140,7 @@ class AxisymStage(JsonDataclass):
     """
 
     rheology: Rheology
-    traces: dict[str, Trace]
+    traces: dict[Condition, Trace]
     statistics: dict[str, Any] = field(default_factory=dict)
     flow_field: dict[str, Any] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)

@@ -21,7 +21,7 @@ SAMPLE_RATE_HZ: float = 200.0
 def cycle_grid(period_s: float, rate_hz: float = SAMPLE_RATE_HZ) -> NDArray[np.float64]:
     """Uniform grid over one period, closing sample excluded, s."""
     n = max(40, int(round(period_s * rate_hz)))
-    return np.arange(n) * (period_s / n)
+    return np.arange(n, dtype=np.float64) * (period_s / n)
 
 
 def resample_periodic(

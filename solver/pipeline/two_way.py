@@ -49,7 +49,7 @@ from solver.pipeline.stages import (
 )
 from solver.spec import CaseSpec
 from solver.units import M3_TO_ML, PA_TO_MMHG
-from solver.vocabulary import Stage, per_rheology
+from solver.vocabulary import Condition, Stage, per_rheology
 
 
 def run_two_way_stage(
@@ -93,8 +93,8 @@ def run_two_way_stage(
             f"two-way coupling: the 1D re-run with the 2D lesion loss failed ({exc.reason}); "
             "try numerics.coupling = 'one_way'"
         ) from exc
-    q_one = float(np.mean(oned.traces["hyperaemia"].q_inflow_m3_s))
-    q_two = float(np.mean(rerun.traces["hyperaemia"].q_inflow_m3_s))
+    q_one = float(np.mean(oned.traces[Condition.HYPERAEMIA].q_inflow_m3_s))
+    q_two = float(np.mean(rerun.traces[Condition.HYPERAEMIA].q_inflow_m3_s))
     fit = {
         "lumped_loss_a_pa_s_m3": a,
         "lumped_loss_b_pa_s2_m6": b,
