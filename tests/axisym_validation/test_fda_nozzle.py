@@ -77,8 +77,19 @@ def test_jet_peak_velocity_in_throat(fda_datasets, fda_solution) -> None:
 
 def test_wall_pressure_within_lab_spread_outside_throat(fda_datasets, fda_solution) -> None:
     # Pressures relative to the last tap (z = 32 mm), as the labs report them.
-    # Tolerance: the labs' min-max spread widened by one quantisation step of their
-    # pressure data (27.5 Pa, the smallest non-zero difference in the files).
+    # Outside the throat: the labs' min-max spread widened by one quantisation step of
+    # their pressure data (27.5 Pa, the smallest non-zero difference in the files).
+    # That band is what the data support, and it is wide upstream (149-413 Pa at
+    # z <= -45.7 mm: lab 999 reports ~60 % of the others' overall drop), so the absolute
+    # upstream level is checked tightly against the OpenFOAM peer below (2 % of the drop);
+    # downstream of the expansion the band is 27-150 Pa wide. Measured: every tap inside
+    # the unwidened spread, the closest 1.3 Pa from its edge (z = 24 mm), 3.0 Pa
+    # (z = -2 mm) and 29 Pa (z = -51.5 mm).
+    # In the throat (taps z = -40 ... -10 mm) the laminar model lies above every lab
+    # (docs/axisym-validation.md: three labs report a throat drop ~40 % larger than
+    # laminar developing flow allows, which Shah's correlation and the OpenFOAM peer
+    # confirm below): the claim checked there is that excess, 0 < p - lab max <= 50 Pa
+    # (measured 14-46 Pa, the largest at the tap 0.01 mm past the cone-throat corner).
     z, lo, hi, _ = vc.lab_spread(fda_datasets, "wall_pressure", min_labs=3)
     p = np.interp(z, fda_solution["z_wall"], fda_solution["p_wall"])
     p -= np.interp(0.032, fda_solution["z_wall"], fda_solution["p_wall"])
@@ -90,6 +101,9 @@ def test_wall_pressure_within_lab_spread_outside_throat(fda_datasets, fda_soluti
         if not t and not a - step <= pi <= b + step
     ]
     assert not bad, f"wall pressure outside the lab spread (z, sim, min, max): {bad}"
+    assert in_throat.sum() == 4  # the taps at -40, -30, -20, -10 mm
+    excess = p[in_throat] - hi[in_throat]
+    assert np.all((excess > 0.0) & (excess <= 50.0)), list(zip(z[in_throat], excess, strict=True))
 
 
 def test_throat_pressure_drop_matches_developing_flow_theory(fda_solution) -> None:
