@@ -15,7 +15,8 @@ from __future__ import annotations
 import csv
 import io
 from collections.abc import Iterable
-from typing import Any
+from dataclasses import dataclass
+from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -35,6 +36,17 @@ class ResultModel(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
+@dataclass(frozen=True)
+class Column:
+    """How a field is shown in the index tables (CLI, dashboard): its heading and format.
+
+    Annotated on the field itself (``Annotated[float, Column("FFR", "{:.3f}")]``), so a
+    new field that should appear in the tables says so where it is defined."""
+
+    label: str
+    fmt: str = "{}"
+
+
 class IndexSet(ResultModel):
     """Indices for one condition x rheology x fidelity.
 
@@ -42,19 +54,23 @@ class IndexSet(ResultModel):
     do not apply to the row's condition are None.
     """
 
-    condition: Condition
-    rheology: Rheology = Field(description="Rheology model; the 1D rows use 'newtonian'.")
-    fidelity: Fidelity
-    ffr: float | None = None
-    ifr: float | None = None
-    pd_pa: float | None = Field(default=None, description="Whole-cycle mean Pd / mean Pa.")
-    dpr: float | None = None
-    mean_pressure_drop_mmhg: float
-    peak_pressure_drop_mmhg: float
+    condition: Annotated[Condition, Column("condition")]
+    rheology: Annotated[Rheology, Column("rheology")] = Field(
+        description="Rheology model; the 1D rows use 'newtonian'."
+    )
+    fidelity: Annotated[Fidelity, Column("fidelity")]
+    ffr: Annotated[float | None, Column("FFR", "{:.3f}")] = None
+    ifr: Annotated[float | None, Column("iFR", "{:.3f}")] = None
+    pd_pa: Annotated[float | None, Column("Pd/Pa", "{:.3f}")] = Field(
+        default=None, description="Whole-cycle mean Pd / mean Pa."
+    )
+    dpr: Annotated[float | None, Column("dPR", "{:.3f}")] = None
+    mean_pressure_drop_mmhg: Annotated[float, Column("mean dP mmHg", "{:.2f}")]
+    peak_pressure_drop_mmhg: Annotated[float, Column("peak dP mmHg", "{:.2f}")]
     mean_pa_mmhg: float
     mean_pd_mmhg: float
-    mean_flow_ml_s: float
-    classification: Classification | None = Field(
+    mean_flow_ml_s: Annotated[float, Column("Q ml/s", "{:.2f}")]
+    classification: Annotated[Classification | None, Column("class")] = Field(
         default=None, description="FFR class at hyperaemia, iFR class at rest."
     )
 
@@ -65,6 +81,25 @@ class IndexSet(ResultModel):
 
 INDEX_KEYS: tuple[str, ...] = ("condition", "rheology", "fidelity")
 """The fields that identify an index row within a case (stored as columns)."""
+
+
+def index_columns() -> list[tuple[str, Column]]:
+    """(field name, column) of every IndexSet field shown in the tables, in order."""
+    out = []
+    for name, info in IndexSet.model_fields.items():
+        column = next((m for m in info.metadata if isinstance(m, Column)), None)
+        if column is not None:
+            out.append((name, column))
+    return out
+
+
+def index_cells(row: IndexSet) -> list[str]:
+    """The row's table cells (:func:`index_columns`); '-' where a value is None."""
+    cells = []
+    for name, column in index_columns():
+        value = getattr(row, name)
+        cells.append("-" if value is None else column.fmt.format(value))
+    return cells
 
 
 class Waveform(ResultModel):

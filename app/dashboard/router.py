@@ -16,6 +16,7 @@ from app import cases as svc
 from app.dashboard.svg import line_plot
 from app.deps import SessionDep
 from app.keys import tenant_for_token
+from solver.results import index_cells, index_columns
 from solver.vocabulary import CaseState, WaveformQuantity
 
 COOKIE = "coroflow_key"
@@ -128,7 +129,11 @@ def case_page(
             "tenant": tenant.name,
             "case": svc.status_of(case),
             "inputs": case.inputs,
-            "indices": indices,
+            "columns": [column.label for _, column in index_columns()],
+            "rows": [
+                (r, list(zip([n for n, _ in index_columns()], index_cells(r), strict=True)))
+                for r in indices
+            ],
             "plots": plots,
         },
     )

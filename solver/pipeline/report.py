@@ -5,32 +5,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from solver.results import CaseResult, IndexSet, waveforms_csv
-
-COLUMNS = (
-    ("condition", "condition", "{}"),
-    ("fidelity", "fidelity", "{}"),
-    ("rheology", "rheology", "{}"),
-    ("ffr", "FFR", "{:.3f}"),
-    ("ifr", "iFR", "{:.3f}"),
-    ("pd_pa", "Pd/Pa", "{:.3f}"),
-    ("dpr", "dPR", "{:.3f}"),
-    ("mean_pressure_drop_mmhg", "mean dP", "{:.2f}"),
-    ("peak_pressure_drop_mmhg", "peak dP", "{:.2f}"),
-    ("mean_flow_ml_s", "Q ml/s", "{:.2f}"),
-    ("classification", "class", "{}"),
-)
-
-
-def _cell(row: IndexSet, attr: str, fmt: str) -> str:
-    v = getattr(row, attr)
-    return "-" if v is None else fmt.format(v)
+from solver.results import CaseResult, index_cells, index_columns, waveforms_csv
 
 
 def indices_table(res: CaseResult) -> str:
-    """A fixed-width table of the index rows (mmHg, ml/s)."""
-    head = [c[1] for c in COLUMNS]
-    body = [[_cell(r, a, f) for a, _, f in COLUMNS] for r in res.indices]
+    """A fixed-width table of the index rows (mmHg, ml/s): the columns that
+    :class:`~solver.results.IndexSet` marks for tables."""
+    head = [column.label for _, column in index_columns()]
+    body = [index_cells(r) for r in res.indices]
     widths = [max(len(h), *(len(b[i]) for b in body)) for i, h in enumerate(head)]
     lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))]
     lines.append("  ".join("-" * w for w in widths))
