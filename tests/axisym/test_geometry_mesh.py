@@ -84,7 +84,18 @@ def test_sudden_expansion_mesh_and_flow(expansion):
     # a corner eddy behind the step: reverse wall shear just downstream, reattachment later
     assert res.reattachment_x_m, "no reattachment found behind the step"
     xr = res.reattachment_x_m[-1]
-    assert 0.01 < xr < 0.05
+    # Where: laminar axisymmetric sudden expansions reattach at a distance from the step
+    # that grows linearly with Re ("Entrance and diameter effects on the laminar flow in
+    # sudden expansions", 1980, ADS 1980mhtp.proc...21P; Macagno & Hung 1967). So at
+    # Re 100 it must be the mean of those at Re 50 and 150 within 2 %, and it must grow
+    # by more than 2.5x from Re 50 to 150 (linear, small intercept). Measured: 8.84 mm
+    # (L/d 4.42) against the mean 8.86 mm (0.2 %), growth 3.01x (L/d 2.21 -> 6.65).
+    lengths = {1.0: xr - 0.01}
+    for k in (0.5, 1.5):
+        r = solve_steady(geom, k * Q, ConstantViscosity(0.0035), AxisymSettings(mesh_level=1))
+        lengths[k] = r.reattachment_x_m[-1] - 0.01
+    assert lengths[1.0] == pytest.approx(0.5 * (lengths[0.5] + lengths[1.5]), rel=0.02)
+    assert lengths[1.5] > 2.5 * lengths[0.5] > 0.0
     wss = res.wall_shear_stress_pa
     just_after = (res.wall_x_m > 0.0102) & (res.wall_x_m < 0.0105)
     assert np.all(wss[just_after] < 0.0)

@@ -55,10 +55,12 @@ def _exact_window_ratio(r_dia: float, slope: float, start: float, end: float) ->
 @pytest.mark.parametrize("rate_hz", [200.0, 1000.0])
 def test_ifr_and_dpr_equal_constant_diastolic_ratio(rate_hz: float) -> None:
     # Pd/Pa is constant (0.85) over all of diastole: any correct window gives 0.85;
-    # a window leaking into systole (ratio 0.95) would not. Tolerance: quadrature only.
+    # a window leaking into systole (ratio 0.95) would not. Tolerance: the ratio of the
+    # means of Pd = 0.85 Pa over any window inside [t_notch - 0.1 s, T] is 0.85 exactly,
+    # whatever the quadrature, so 1e-6 for both (measured: 0 to 1e-16 at 200 and 1000 Hz).
     t, pa, pd = _record(rate_hz)
     assert ifr(t, pa, pd, T) == pytest.approx(0.85, abs=1e-6)
-    assert dpr(t, pa, pd, T) == pytest.approx(0.85, abs=2e-3)
+    assert dpr(t, pa, pd, T) == pytest.approx(0.85, abs=1e-6)
 
 
 def test_ifr_with_ratio_varying_in_diastole() -> None:
