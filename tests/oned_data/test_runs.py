@@ -130,8 +130,13 @@ def test_aortic_pressure_is_the_prescribed_one(rest):
         np.testing.assert_allclose(sol.sample(name, 0.0, "pressure"), p, atol=2 * MMHG_TO_PA)
 
 
-def test_resting_coronary_flow_is_in_the_literature_range(rest):
-    """LITERATURE.md: resting coronary flow ~200-250 ml/min in total."""
+def test_resting_coronary_flow_is_its_design_value_self_consistency(rest):
+    """Self-consistency, not validation: the coronary beds are sized (solver.oned.
+    coronary_params, SimVascular's recipe) to pass 4 % of the 5.6 L/min cardiac output,
+    224 ml/min, at the design mean pressure, so the resting flow lies in LITERATURE.md's
+    200-250 ml/min by construction. What this checks is that the bed sizing reaches the
+    1D run (measured 230 ml/min: the mean aortic pressure of the run, 97.1 mmHg, is not
+    exactly the design one) and that the coronary tree conserves mass."""
     net, sol = rest
     q_ml_min = coronary_outflow(net, sol).mean() * 6e7
     assert 200.0 <= q_ml_min <= 250.0
@@ -206,6 +211,10 @@ def test_hyperaemia_raises_coronary_flow_by_the_unobstructed_tree_factor(rest, h
 # is the conservative choice).
 FOURNIER_WHOLE_HEART_ML_MIN = (668.0, 185.0, 20)
 FOURNIER_LAD_ML_MIN = (293.0, 102.0, 20)
+# Gallinoro et al. 2021, EuroIntervention, doi:10.4244/EIJ-D-20-01092 (abstract, as cited
+# in docs/default-network.md): coronary flow reserve by continuous thermodilution in
+# patients, mean +/- SD.
+GALLINORO_CFR = (2.78, 0.91)
 
 
 def _within_95ci_of_mean(value: float, mean_sd_n: tuple[float, float, int]) -> bool:
@@ -213,15 +222,39 @@ def _within_95ci_of_mean(value: float, mean_sd_n: tuple[float, float, int]) -> b
     return abs(value - mean) <= 1.96 * sd / math.sqrt(n)
 
 
-def test_default_hyperaemia_gives_the_measured_absolute_hyperaemic_flows(rest, hyperaemia):
-    """The default network at the default hyperaemic ratio is a typical patient without
-    epicardial disease, so its unobstructed hyperaemic flows must lie inside the 95 %
-    confidence interval of the *mean* measured by Fournier et al. 2021 (+/-1.96 SD/sqrt(n):
-    +/-81 ml/min whole heart, +/-45 ml/min LAD) -- a band the old default 0.24 misses
-    (~910 ml/min whole heart). The whole-heart flow is the calibration target of the
-    ratio; the LAD flow is an independent check of the left/right and LAD/LCx split."""
+def test_calibration_default_hyperaemia_gives_fournier_whole_heart_mean(rest, hyperaemia):
+    """Calibration check, not validation: the default hyperaemic ratio (0.33) was fitted
+    so that the unobstructed whole-heart hyperaemic flow of the default network equals
+    the mean measured by Fournier et al. 2021 (docs/default-network.md: 0.32 -> 697,
+    0.33 -> 677, 0.34 -> 658 ml/min). It must stay inside the 95 % confidence interval
+    of that mean (+/-1.96 SD/sqrt(n) = +/-81 ml/min), so a change of the network or of
+    the solver that moves the calibration fails here (measured 676.6 ml/min at 5 mm
+    cells, 677 at 2 mm). The old default 0.24 misses it (~910 ml/min)."""
     net, _ = rest
     whole_heart = coronary_outflow(net, hyperaemia).mean() * 6e7
-    lad = hyperaemia.mean("lad_proximal", 0.0, "flow") * 6e7
     assert _within_95ci_of_mean(whole_heart, FOURNIER_WHOLE_HEART_ML_MIN), whole_heart
+
+
+def test_default_hyperaemic_lad_flow_matches_fournier_lad_mean(rest, hyperaemia):
+    """Validation with data the default was not fitted to: the proximal-LAD hyperaemic
+    flow of the same controls (Fournier et al. 2021), which checks the network's
+    left/right and LAD/LCx splits. Tolerance: the 95 % confidence interval of the mean,
+    +/-1.96 SD/sqrt(n) = +/-45 ml/min (n = 20, the whole-heart subset: conservative).
+    Measured 286 ml/min against 293 (docs/default-network.md)."""
+    _net, _ = rest
+    lad = hyperaemia.mean("lad_proximal", 0.0, "flow") * 6e7
     assert _within_95ci_of_mean(lad, FOURNIER_LAD_ML_MIN), lad
+
+
+def test_default_coronary_flow_reserve_is_in_the_measured_range(rest, hyperaemia):
+    """Validation with data the default was not fitted to: the whole-heart coronary flow
+    reserve (hyperaemic over resting flow) against the thermodilution CFR of Gallinoro
+    et al. 2021, 2.78 +/- 0.91. Tolerance one SD of that patient population (the model
+    is one typical patient, so a band of the mean's confidence would be too narrow for
+    its unknown n and too strict for a single subject). Measured 2.94. Weak evidence:
+    the resting flow is a design value and the hyperaemic one is calibrated, so this
+    mainly checks that the two choices agree with a third, independent measurement."""
+    net, sol_r = rest
+    cfr = coronary_outflow(net, hyperaemia).mean() / coronary_outflow(net, sol_r).mean()
+    mean, sd = GALLINORO_CFR
+    assert abs(cfr - mean) <= sd, cfr
