@@ -13,7 +13,7 @@ import uuid
 from collections.abc import Sequence
 from typing import Protocol
 
-from celery import Celery, chain, chord, group
+from celery import Celery, Signature, chain, chord, group
 
 from app.settings import Settings
 from solver.vocabulary import Fidelity, Stage, axisym_stage, axisym_stage_rheology
@@ -79,10 +79,10 @@ def plan_task_ids(fidelity: str, rheologies: Sequence[str]) -> dict[str, str]:
     return plan
 
 
-def case_canvas(celery: Celery, case_id: str, plan: dict[str, str]):
+def case_canvas(celery: Celery, case_id: str, plan: dict[str, str]) -> Signature:
     """``chain(oned, chord(group(axisym per rheology), finalize))`` or ``chain(oned, finalize)``."""
 
-    def sig(name: str, task_id: str, *args: str):
+    def sig(name: str, task_id: str, *args: str) -> Signature:
         return celery.signature(name, args=(case_id, *args), immutable=True).set(task_id=task_id)
 
     oned = sig(TASK_ONED, plan[Stage.ONED])

@@ -23,7 +23,7 @@ celery.conf.beat_schedule = {
 
 
 @worker_ready.connect
-def _sweep_at_start(sender=None, **_kwargs) -> None:
+def _sweep_at_start(sender: object = None, **_kwargs: object) -> None:
     """Nothing accepted is lost: cases whose enqueue failed are sent when a worker starts."""
     try:
         n = sweep(settings, celery)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable
+from typing import Any
 
 from celery import Task
 from celery.exceptions import SoftTimeLimitExceeded, TimeLimitExceeded
@@ -74,7 +75,14 @@ class CaseTask(Task):
     acks_late = True
     reject_on_worker_lost = True
 
-    def on_failure(self, exc, task_id, args, kwargs, einfo) -> None:
+    def on_failure(
+        self,
+        exc: BaseException,
+        task_id: str,
+        args: tuple[Any, ...],
+        kwargs: dict[str, Any],
+        einfo: object,
+    ) -> None:
         """Called when retries ran out, or (from the worker's parent process) when the
         hard time limit killed the task: the case must not stay 'running' forever."""
         if args:
@@ -175,7 +183,9 @@ def axisym(self: Task, case_id: str, rheology: str) -> str:
                 span = progress_span(progress, stage, LESION_SHARE, COUPLING_SHARE)
                 two_way = pipeline.run_two_way_stage(spec, oned_stage, lesion, span)
                 store.save_checkpoint(settings.database_url, case_id, name, two_way.to_dict())
-        return pipeline.run_from_stages(spec, oned_stage, model, lesion, two_way, progress).to_dict()
+        return pipeline.run_from_stages(
+            spec, oned_stage, model, lesion, two_way, progress
+        ).to_dict()
 
     return _run_stage(self, case_id, stage, compute)
 

@@ -7,10 +7,11 @@ from typing import Annotated, Literal
 
 from fastapi import APIRouter, Body, Header, Path, Query, Request, Response
 from fastapi.responses import JSONResponse
+from sqlalchemy.orm import Session
 
 from app import cases as svc
 from app.deps import EnqueuerDep, SessionDep, TenantDep
-from app.models import Case
+from app.models import Case, Tenant
 from app.problems import ProblemError, problem_responses
 from app.schemas import CasePage, CaseResultPublic, CaseStatus, FieldError, WaveformList
 from solver.results import WAVEFORM_CSV_COLUMNS, waveforms_csv
@@ -31,7 +32,7 @@ CaseId = Annotated[str, Path(description="Case id (UUID).", max_length=36)]
 EXAMPLE_1D = {**EXAMPLE_CASE, "fidelity": "1d"}
 
 
-def _case_or_404(session, tenant, case_id: str) -> Case:
+def _case_or_404(session: Session, tenant: Tenant, case_id: str) -> Case:
     case = svc.get_case(session, tenant.id, case_id)
     if case is None:
         raise ProblemError(404, f"No case {case_id} for this tenant.")
@@ -216,7 +217,7 @@ def get_waveforms(
     format: Annotated[
         Literal["json", "csv"] | None, Query(description="Overrides the Accept header.")
     ] = None,
-):
+) -> Response:
     case = _case_or_404(session, tenant, case_id)
     if case.status != CaseState.SUCCEEDED:
         raise ProblemError(409, f"Case is {case.status}; waveforms exist once it has succeeded.")
