@@ -6,9 +6,12 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
+from types import TracebackType
+from typing import TYPE_CHECKING, NoReturn
 
 import click
+
+from solver.vocabulary import Fidelity, Stage, axisym_stage
 
 if TYPE_CHECKING:
     from click._termui_impl import ProgressBar
@@ -21,7 +24,9 @@ class _Bar:
     """Overall progress from (stage, percent) callbacks, drawn on stderr."""
 
     def __init__(self, stages: list[str], enabled: bool) -> None:
-        self.weights = {s: (STAGE_WEIGHTS_1D if s == "1d" else STAGE_WEIGHTS_2D) for s in stages}
+        self.weights = {
+            s: (STAGE_WEIGHTS_1D if s == Stage.ONED else STAGE_WEIGHTS_2D) for s in stages
+        }
         self.done = dict.fromkeys(stages, 0.0)
         self.total = sum(self.weights.values())
         self.enabled = enabled
@@ -35,11 +40,16 @@ class _Bar:
             ).__enter__()
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
         if self.bar is not None:
-            if exc[0] is None:
+            if exc_type is None:
                 self.bar.update(1000 - self.shown)
-            self.bar.__exit__(*exc)
+            self.bar.__exit__(exc_type, exc, tb)
 
     def __call__(self, stage: str, percent: float) -> None:
         if stage not in self.done:
@@ -53,7 +63,7 @@ class _Bar:
             self.shown = target
 
 
-def _fail(message: str, code: int = 2) -> None:
+def _fail(message: str, code: int = 2) -> NoReturn:
     click.echo(f"error: {message}", err=True)
     sys.exit(code)
 
@@ -73,19 +83,17 @@ def estimate_cmd(case_file: Path, out_dir: Path | None, as_json: bool, no_figure
     """Estimate FFR, iFR, Pd/Pa, dPR and pressure drop for the case in CASE_FILE (JSON)."""
     from solver.pipeline.assemble import assemble_result
     from solver.pipeline.case_io import CaseFileError, read_case
-    from solver.pipeline.check import check_case
     from solver.pipeline.errors import CaseFailed, CaseInputError
     from solver.pipeline.report import indices_table, write_result_json, write_waveform_csvs
     from solver.pipeline.run import run_stages
 
     try:
         case = read_case(case_file)
-        check_case(case)
     except CaseFileError as exc:
         _fail(str(exc))
-    except CaseInputError as exc:
-        _fail(f"{exc.field}: {exc.message}")
-    stages = ["1d"] + ([f"2d:{n}" for n in case.rheology_names] if case.fidelity == "1d+2d" else [])
+    stages = [Stage.ONED.value]
+    if case.fidelity == Fidelity.ONED_AXISYM:
+        stages += [axisym_stage(n) for n in case.rheology_names]
     try:
         with _Bar(stages, enabled=not as_json) as bar:
             oned, axs = run_stages(case, bar)

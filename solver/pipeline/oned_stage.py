@@ -11,9 +11,10 @@ from concurrent.futures import ThreadPoolExecutor, wait
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from solver.oned.errors import DivergedError, NotPeriodicError, SolverError
-from solver.pipeline.coupling import lesion_window
+from solver.pipeline.coupling import LesionWindow, lesion_window
 from solver.pipeline.errors import CaseFailed
 from solver.pipeline.network_setup import (
     base_network,
@@ -26,6 +27,7 @@ from solver.pipeline.stages import OneDStage, Progress, no_progress
 from solver.pipeline.traces import Trace, cycle_grid, resample_periodic
 from solver.spec import CaseSpec, NumericsSpec
 from solver.units import PA_TO_MMHG
+from solver.vocabulary import Condition, Stage
 
 if TYPE_CHECKING:
     from solver.geometry import StenosisProfile
@@ -47,7 +49,7 @@ def oned_settings(numerics: NumericsSpec) -> OneDSettings:
     return OneDSettings(**kw)
 
 
-def _inlet_segment(net) -> str:
+def _inlet_segment(net: Network) -> str:
     for seg in net.segments:
         if seg.proximal_node == net.inlet_node:
             return seg.name
@@ -81,19 +83,19 @@ def _solve(
             "(numerics.oned_points_per_segment) or a less severe lesion"
         ) from exc
     wall = time.perf_counter() - t0
-    if not getattr(sol, "converged", True):
+    if not sol.converged:
         raise CaseFailed(
             f"1D model did not reach a periodic state at {condition} within "
-            f"{getattr(sol, 'cycles_used', '?')} cycles; raise numerics.oned_max_cycles or "
+            f"{sol.cycles_used} cycles; raise numerics.oned_max_cycles or "
             "relax numerics.oned_periodic_tolerance_mmhg"
         )
     return sol, wall
 
 
-def _trace(sol, net, window, period: float) -> Trace:
+def _trace(sol: OneDSolution, net: Network, window: LesionWindow, period: float) -> Trace:
     grid = cycle_grid(period)
 
-    def sample(seg: str, x: float, q: str) -> np.ndarray:
+    def sample(seg: str, x: float, q: str) -> NDArray[np.float64]:
         y = np.asarray(sol.sample(seg, x, q), dtype=float)
         if not np.all(np.isfinite(y)):
             raise CaseFailed(
@@ -118,14 +120,14 @@ def _trace(sol, net, window, period: float) -> Trace:
     )
 
 
-def _stats(sol, wall: float) -> dict:
-    out = {
+def _stats(sol: OneDSolution, wall: float) -> dict[str, Any]:
+    out: dict[str, Any] = {
         "wall_s": round(wall, 3),
-        "cycles_used": getattr(sol, "cycles_used", None),
-        "converged": bool(getattr(sol, "converged", True)),
-        "mass_balance_error": getattr(sol, "mass_balance_error", None),
+        "cycles_used": sol.cycles_used,
+        "converged": bool(sol.converged),
+        "mass_balance_error": sol.mass_balance_error,
     }
-    extra = getattr(sol, "statistics", None) or {}
+    extra = sol.statistics
     out.update({k: v for k, v in extra.items() if isinstance(v, int | float | str | bool)})
     return out
 
@@ -137,7 +139,7 @@ AUTOREGULATION_MAX_RUNS: int = 6
 """Most 1D rest runs of the autoregulation search (the unobstructed one included)."""
 
 
-_TARGET_CACHE: dict[tuple, float] = {}
+_TARGET_CACHE: dict[tuple[str, float, str, str], float] = {}
 """Unobstructed resting lesion flows already found in this process, by (vessel, lesion
 position, patient, numerics): the lesion's severity and length do not change them."""
 
@@ -159,8 +161,15 @@ class Autoregulation:
 
 
 def _autoregulated_rest(
-    net, settings, window, profile, period, report, auto: Autoregulation, concurrent: bool
-):
+    net: Network,
+    settings: OneDSettings,
+    window: LesionWindow,
+    profile: StenosisProfile,
+    period: float,
+    report: Callable[[float], None],
+    auto: Autoregulation,
+    concurrent: bool,
+) -> tuple[Trace, dict[str, Any]]:
     """The rest run with the territory's resistance factor that restores the target
     flow (fixed-point iteration, ``update``); (trace, stats). ``concurrent``: run the
     unobstructed target run in a thread beside the first lesion run."""
@@ -169,7 +178,7 @@ def _autoregulated_rest(
     est_runs = 4
     runs = 0
 
-    def solve(factor: float, stenosed: bool = True):
+    def solve(factor: float, stenosed: bool = True) -> tuple[OneDSolution, float, float]:
         nonlocal runs
         n = net if factor == 1.0 else scale_microvascular_resistance(net, factor, auto.outlets)
         base = runs
@@ -228,7 +237,16 @@ class _SiblingFailed(Exception):
     """Raised in a condition's thread to stop it once the other condition has failed."""
 
 
-def _run_conditions(nets, settings, window, profile, period, progress, threads, auto=None):
+def _run_conditions(
+    nets: dict[Condition, Network],
+    settings: OneDSettings,
+    window: LesionWindow,
+    profile: StenosisProfile,
+    period: float,
+    progress: Progress,
+    threads: int | None,
+    auto: Autoregulation | None = None,
+) -> tuple[dict[Condition, Trace], dict[str, dict[str, Any]]]:
     """Solve every condition (rest, hyperaemia) in parallel threads; traces and stats.
 
     The 1D kernel releases the GIL, so the two independent networks run on two cores
@@ -242,17 +260,17 @@ def _run_conditions(nets, settings, window, profile, period, progress, threads, 
     fractions = dict.fromkeys(nets, 0.0)
     failed = threading.Event()
 
-    def reporter(cond: str):
+    def reporter(cond: Condition) -> Callable[[float], None]:
         def report(frac: float) -> None:
             if failed.is_set():
                 raise _SiblingFailed
             with lock:
                 fractions[cond] = min(max(float(frac), 0.0), 1.0)
-                progress("1d", 100.0 * sum(fractions.values()) / len(fractions))
+                progress(Stage.ONED, 100.0 * sum(fractions.values()) / len(fractions))
 
         return report
 
-    def run(cond: str, net):
+    def run(cond: Condition, net: Network) -> tuple[Trace, dict[str, Any]]:
         try:
             if cond == "rest" and auto is not None:
                 return _autoregulated_rest(
@@ -279,7 +297,7 @@ def _run_conditions(nets, settings, window, profile, period, progress, threads, 
     if real:
         raise real[0]
     traces = {cond: f.result()[0] for cond, f in futures.items()}
-    stats = {cond: f.result()[1] for cond, f in futures.items()}
+    stats: dict[str, dict[str, Any]] = {cond: f.result()[1] for cond, f in futures.items()}
     return traces, stats
 
 
@@ -322,8 +340,8 @@ def run_oned_stage(
             settings, stenosis_model="lumped", lumped_loss=(a, b, inertance)
         )
     nets = {
-        "rest": net_rest,
-        "hyperaemia": apply_hyperaemia(net_rest, case.patient.hyperaemic_resistance_ratio),
+        Condition.REST: net_rest,
+        Condition.HYPERAEMIA: apply_hyperaemia(net_rest, case.patient.hyperaemic_resistance_ratio),
     }
     auto = None
     target_key = (
@@ -340,7 +358,7 @@ def run_oned_stage(
             initial_factor=resting_factor_guess,
         )
     warnings = []
-    progress("1d", 0.0)
+    progress(Stage.ONED, 0.0)
     try:
         traces, stats = _run_conditions(
             nets, settings, window, profile, period, progress, threads, auto
@@ -365,7 +383,7 @@ def run_oned_stage(
             ) from exc2
     for st in stats.values():
         st["stenosis_model"] = settings.stenosis_model
-    progress("1d", 100.0)
+    progress(Stage.ONED, 100.0)
     ar = stats["rest"].get("autoregulation")
     if ar is not None:
         _TARGET_CACHE[target_key] = ar["target_flow_m3_s"]
@@ -382,7 +400,7 @@ def run_oned_stage(
             f"{ar['flow_m3_s'] * 1e6:.2f} ml/s against {ar['target_flow_m3_s'] * 1e6:.2f} "
             "ml/s unobstructed: the lesion limits flow at rest (ischaemia at rest)"
         )
-    rest, hyp = traces["rest"], traces["hyperaemia"]
+    rest, hyp = traces[Condition.REST], traces[Condition.HYPERAEMIA]
     exhausted = ar is not None and ar["exhausted"]
     if not exhausted and np.mean(hyp.q_lesion_m3_s) <= np.mean(rest.q_lesion_m3_s):
         warnings.append(
