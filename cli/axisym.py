@@ -12,7 +12,8 @@ from __future__ import annotations
 import csv
 import json
 import math
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
 
@@ -21,9 +22,14 @@ from solver.units import M_TO_MM, ML_TO_M3, MM_TO_M, MMHG_TO_PA
 
 if TYPE_CHECKING:
     import numpy as np
+    from numpy.typing import NDArray
+
+    from solver.axisym import AxisymGeometry, AxisymSettings
+
+F = TypeVar("F", bound=Callable[..., Any])
 
 
-def _geometry(opts: dict):
+def _geometry(opts: dict[str, Any]) -> AxisymGeometry:
     from solver.axisym.geometry import AxisymGeometry
     from solver.geometry import StenosisProfile
 
@@ -55,7 +61,7 @@ def _geometry(opts: dict):
     return AxisymGeometry.from_stenosis(prof, inlet, outlet)
 
 
-def _geometry_options(f):
+def _geometry_options(f: F) -> F:
     opts = [
         click.option(
             "--profile-csv",
@@ -144,7 +150,7 @@ def _geometry_options(f):
     return f
 
 
-def _emit(summary: dict, json_out: str | None) -> None:
+def _emit(summary: dict[str, Any], json_out: str | None) -> None:
     text = json.dumps(summary, indent=2, default=float)
     click.echo(text)
     if json_out:
@@ -152,7 +158,7 @@ def _emit(summary: dict, json_out: str | None) -> None:
             fh.write(text + "\n")
 
 
-def _settings(mesh_level, **kw):
+def _settings(mesh_level: int | None, **kw: Any) -> AxisymSettings:
     from solver.axisym.settings import DEFAULT_MESH_LEVEL, AxisymSettings
 
     return AxisymSettings(mesh_level=DEFAULT_MESH_LEVEL if mesh_level is None else mesh_level, **kw)
@@ -173,7 +179,7 @@ def axisym_cli() -> None:
     help="Inlet flow rate, ml/s.",
 )
 @click.option("--outlet-pressure-mmhg", type=float, default=0.0, show_default=True)
-def steady_cmd(flow_ml_s, outlet_pressure_mmhg, **opts) -> None:
+def steady_cmd(flow_ml_s: float, outlet_pressure_mmhg: float, **opts: Any) -> None:
     """Steady solve for one flow rate; prints a JSON summary."""
     from solver.axisym import SolverDivergedError, solve_steady
     from solver.rheology import default_model
@@ -194,7 +200,9 @@ def steady_cmd(flow_ml_s, outlet_pressure_mmhg, **opts) -> None:
     _emit(s, opts["json_out"])
 
 
-def _read_waveform(path: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+def _read_waveform(
+    path: str,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None]:
     """CSV with header: t_s, q_ml_s (or q_m3_s), optional p_mmhg (or p_pa)."""
     import numpy as np
 
@@ -252,14 +260,14 @@ def _read_waveform(path: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None
 @click.option("--steps-per-cycle", type=click.IntRange(min=8, max=5000), default=None)
 @click.option("--cycles", type=click.IntRange(min=1, max=10), default=1, show_default=True)
 def transient_cmd(
-    waveform_csv,
-    mean_flow_ml_s,
-    pulsatility,
-    heart_rate_bpm,
-    outlet_pressure_mmhg,
-    steps_per_cycle,
-    cycles,
-    **opts,
+    waveform_csv: str | None,
+    mean_flow_ml_s: float,
+    pulsatility: float,
+    heart_rate_bpm: float,
+    outlet_pressure_mmhg: float,
+    steps_per_cycle: int | None,
+    cycles: int,
+    **opts: Any,
 ) -> None:
     """Transient solve over cardiac cycles; prints a JSON summary of the last one."""
     import numpy as np

@@ -10,10 +10,14 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from solver.units import ML_TO_M3
+
+if TYPE_CHECKING:
+    from solver.axisym import AxisymGeometry
 
 
 def _levels(text: str) -> list[int]:
@@ -174,7 +178,9 @@ def grid_study_command(
         click.echo(f"json: {json_path}")
 
 
-def _stenosis_case(severity: float, lesion_length_mm: float, diameter_mm: float, flow_ml_s: float):
+def _stenosis_case(
+    severity: float, lesion_length_mm: float, diameter_mm: float, flow_ml_s: float
+) -> tuple[AxisymGeometry, float, tuple[float, float], str]:
     from research.axisym_validation_cases import stenosis_case
 
     case = stenosis_case(severity, lesion_length_mm, diameter_mm)

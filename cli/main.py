@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import importlib
 from gettext import gettext
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import click
 
@@ -82,7 +82,7 @@ class LazyGroup(click.Group):
     ``--help`` lists the commands from :data:`COMMANDS`' help strings, so it imports none.
     """
 
-    def __init__(self, *args, lazy_commands: dict[str, LazyCommand], **kwargs) -> None:
+    def __init__(self, *args: Any, lazy_commands: dict[str, LazyCommand], **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self.lazy_commands = lazy_commands
 

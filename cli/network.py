@@ -8,11 +8,15 @@ from __future__ import annotations
 import csv
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from solver.spec import DEFAULT_HYPERAEMIC_RESISTANCE_RATIO
 from solver.units import PA_TO_MMHG
+
+if TYPE_CHECKING:
+    from solver.oned import OneDSolution
 
 QUANTITY_FILES = {
     "pressure": "pressure_pa.csv",
@@ -27,7 +31,7 @@ def network_cli() -> None:
     """1D arterial network: run a network file, write CSV waveforms and plots."""
 
 
-def write_outputs(sol, out: Path, plots: bool = True) -> list[Path]:
+def write_outputs(sol: OneDSolution, out: Path, plots: bool = True) -> list[Path]:
     """Write the last cycle's waveforms (inlet, mid, outlet of every segment) as CSV
     (SI, one file per quantity, one column per segment@x), a summary JSON and plots."""
     import numpy as np
@@ -73,7 +77,7 @@ def write_outputs(sol, out: Path, plots: bool = True) -> list[Path]:
     return written
 
 
-def _plots(sol, out: Path) -> list[Path]:
+def _plots(sol: OneDSolution, out: Path) -> list[Path]:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -139,7 +143,14 @@ def _plots(sol, out: Path) -> list[Path]:
 )
 @click.option("--no-plots", is_flag=True)
 def run_cmd(
-    network_file, out_dir, points, cycles, hyperaemia, ratio, tolerance_mmhg, no_plots
+    network_file: Path,
+    out_dir: Path,
+    points: int | None,
+    cycles: int | None,
+    hyperaemia: bool,
+    ratio: float,
+    tolerance_mmhg: float | None,
+    no_plots: bool,
 ) -> None:
     """Run NETWORK_FILE (coroflow or openBF YAML) to a periodic state; write CSV and plots."""
     from solver.oned import (
@@ -157,7 +168,7 @@ def run_cmd(
         raise click.ClickException(f"{network_file}: {exc}") from exc
     if hyperaemia:
         net = apply_hyperaemia(net, ratio)
-    kw = {}
+    kw: dict[str, Any] = {}
     if points is not None:
         kw["points_per_segment"] = points
     if cycles is not None:

@@ -27,9 +27,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from solver.axisym import AxisymGeometry, AxisymSettings
+    from solver.rheology import ViscosityModel
 
 SAFETY_FACTOR_THREE_GRIDS = 1.25
 """Fs of Celik et al. 2008 for a three-grid study."""
@@ -228,6 +232,9 @@ class GridStudy:
 
 
 def _result_value(res: Any, *names: str) -> float:
+    """The first of ``names`` that ``res`` has, called if it is a method. Duck-typed on
+    purpose (``Any``): a :class:`~solver.axisym.SteadyResult` has ``pressure_drop_pa`` as a
+    method, the tests' stand-in results as a plain attribute."""
     for n in names:
         if hasattr(res, n):
             v = getattr(res, n)
@@ -267,13 +274,13 @@ def study_from_levels(
 
 
 def run_grid_study(
-    geometry: Any,
+    geometry: AxisymGeometry,
     flow_m3_s: float,
-    model: Any,
+    model: ViscosityModel,
     levels: Sequence[int] = (0, 1, 2, 3),
     *,
     tolerance: float = 0.01,
-    settings_factory: Callable[[int], Any] | None = None,
+    settings_factory: Callable[[int], AxisymSettings] | None = None,
     pressure_sections_m: tuple[float, float] | None = None,
     progress: Callable[[int, LevelResult], None] | None = None,
 ) -> GridStudy:

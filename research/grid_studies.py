@@ -10,7 +10,9 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,17 +21,20 @@ from solver.pipeline.network_setup import base_network, lesion_profile, with_pat
 from solver.pipeline.stages import OneDStage
 from solver.spec import CaseSpec
 
+if TYPE_CHECKING:
+    from research.axisym_grid_study import GridStudy
+
 ONED_POINTS: tuple[int, ...] = (50, 100, 150)
 
 
-def oned_grid_study(case: CaseSpec, points: tuple[int, ...] = ONED_POINTS) -> dict:
+def oned_grid_study(case: CaseSpec, points: tuple[int, ...] = ONED_POINTS) -> dict[str, Any]:
     """Throat velocity waveform (rest) and lesion Pd/Pa for each grid resolution."""
     from solver.oned import OneDSettings, apply_hyperaemia, solve_network
 
     net = with_patient(base_network(), case)
     prof = lesion_profile(net, case)
     win = lesion_window(case.lesion.vessel, prof)
-    out: dict[str, list] = {"points": [], "t_s": [], "u_throat_m_s": [], "ffr": []}
+    out: dict[str, list[Any]] = {"points": [], "t_s": [], "u_throat_m_s": [], "ffr": []}
     for n in points:
         s = OneDSettings(points_per_segment=n)
         sol = solve_network(net, s, stenoses={win.segment: prof})
@@ -47,7 +52,7 @@ def oned_grid_study(case: CaseSpec, points: tuple[int, ...] = ONED_POINTS) -> di
     return out
 
 
-def plot_oned_grid(data: dict, path: Path) -> None:
+def plot_oned_grid(data: dict[str, Any], path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -71,7 +76,9 @@ def plot_oned_grid(data: dict, path: Path) -> None:
     plt.close(fig)
 
 
-def axisym_grid_study(case: CaseSpec, oned: OneDStage, levels=(0, 1, 2, 3)):
+def axisym_grid_study(
+    case: CaseSpec, oned: OneDStage, levels: Sequence[int] = (0, 1, 2, 3)
+) -> GridStudy:
     """Steady Newtonian solves at the mean hyperaemic 2D inflow on each mesh level."""
     from research.axisym_grid_study import run_grid_study
     from solver.pipeline.lesion_domain import axisym_geometry
@@ -89,7 +96,12 @@ def axisym_grid_study(case: CaseSpec, oned: OneDStage, levels=(0, 1, 2, 3)):
     return study
 
 
-def run_grid_studies(case: CaseSpec, oned: OneDStage | None, out_dir: Path, echo=print) -> None:
+def run_grid_studies(
+    case: CaseSpec,
+    oned: OneDStage | None,
+    out_dir: Path,
+    echo: Callable[[str], None] = print,
+) -> None:
     """Both grid studies for one case; results cached as JSON (resume)."""
     p1 = out_dir / "grid_1d.json"
     if not p1.exists():

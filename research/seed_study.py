@@ -26,11 +26,23 @@ from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from solver.spec import RHEOLOGY_NAMES, CaseSpec
 from solver.units import PA_TO_MMHG
+from solver.vocabulary import Condition
+
+if TYPE_CHECKING:
+    from solver.pipeline.stages import OneDStage
+    from solver.results import CaseResult
+
+Geometry = tuple[float, float]
+"""A study geometry: (severity %, lesion length mm)."""
+
+Task = tuple[Any, ...]
+"""A pool task: (function, *arguments), the last argument the output path."""
 
 SEVERITIES: tuple[float, ...] = (40.0, 50.0, 70.0)
 LENGTHS_MM: tuple[float, ...] = (10.0, 30.0)
@@ -74,7 +86,7 @@ class SeedStudy:
             }
         )
 
-    def geometries(self) -> list[tuple[float, float]]:
+    def geometries(self) -> list[Geometry]:
         return [(s, L) for L in self.lengths_mm for s in self.severities]
 
 
@@ -82,13 +94,13 @@ def tag(severity: float, length_mm: float) -> str:
     return f"s{severity:g}_l{length_mm:g}"
 
 
-def _write_json(path: Path, data: dict) -> None:
+def _write_json(path: Path, data: dict[str, Any]) -> None:
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(data))
     tmp.replace(path)  # atomic: a half-written stage is never taken as done
 
 
-def _oned_task(case_json: dict, path: str) -> tuple[str, float]:
+def _oned_task(case_json: dict[str, Any], path: str) -> tuple[str, float]:
     from solver.pipeline.oned_stage import run_oned_stage
 
     t0 = time.perf_counter()
@@ -97,7 +109,9 @@ def _oned_task(case_json: dict, path: str) -> tuple[str, float]:
     return path, time.perf_counter() - t0
 
 
-def _axisym_task(case_json: dict, oned_path: str, rheology: str, path: str) -> tuple[str, float]:
+def _axisym_task(
+    case_json: dict[str, Any], oned_path: str, rheology: str, path: str
+) -> tuple[str, float]:
     from solver.pipeline.axisym_stage import run_axisym_stage
     from solver.pipeline.stages import OneDStage
     from solver.vocabulary import Rheology
@@ -109,7 +123,7 @@ def _axisym_task(case_json: dict, oned_path: str, rheology: str, path: str) -> t
     return path, time.perf_counter() - t0
 
 
-def _run_pool(tasks: list[tuple], jobs: int, echo: Callable[[str], None]) -> list[str]:
+def _run_pool(tasks: list[Task], jobs: int, echo: Callable[[str], None]) -> list[str]:
     """Run (fn, *args) tasks; return error messages (a failed case does not stop the study)."""
     errors: list[str] = []
     if not tasks:
@@ -135,7 +149,7 @@ def run_study(
     echo: Callable[[str], None] = print,
     figures: bool = True,
     grid: bool = True,
-) -> dict:
+) -> dict[str, Any]:
     """Run (or resume) the study into out_dir; write tables and figures; return a summary."""
     from solver.pipeline.assemble import assemble_result
     from solver.pipeline.stages import AxisymStage, OneDStage
@@ -150,7 +164,7 @@ def run_study(
     geoms = study.geometries()
     cases = {g: study.case(*g) for g in geoms}
     oned_path = {g: stages_dir / f"oned_{tag(*g)}.json" for g in geoms}
-    todo: list[tuple] = [
+    todo: list[Task] = [
         (_oned_task, cases[g].model_dump(mode="json"), str(oned_path[g]))
         for g in geoms
         if not oned_path[g].exists()
@@ -169,8 +183,8 @@ def run_study(
         ]
         echo(f"2D stages: {len(todo)} to run")
         errors += _run_pool(todo, jobs, echo)
-    results = {}
-    onedst = {}
+    results: dict[Geometry, CaseResult] = {}
+    onedst: dict[Geometry, OneDStage] = {}
     for g in geoms:
         if not oned_path[g].exists():
             continue
@@ -221,13 +235,14 @@ TABLE_COLUMNS = (
 )
 
 
-def table_rows(results: dict) -> list[dict]:
+def table_rows(results: dict[Geometry, CaseResult]) -> list[dict[str, Any]]:
     """One row per geometry x fidelity x model, joining the rest and hyperaemia rows."""
-    rows = []
+    rows: list[dict[str, Any]] = []
     for (sev, length), res in sorted(results.items(), key=lambda kv: (kv[0][1], kv[0][0])):
         by = {(r.condition, r.fidelity, r.rheology): r for r in res.indices}
         for fid, rh in dict.fromkeys((r.fidelity, r.rheology) for r in res.indices):
-            rest, hyp = by.get(("rest", fid, rh)), by.get(("hyperaemia", fid, rh))
+            rest = by.get((Condition.REST, fid, rh))
+            hyp = by.get((Condition.HYPERAEMIA, fid, rh))
             rows.append(
                 {
                     "severity_percent": sev,
@@ -247,7 +262,7 @@ def table_rows(results: dict) -> list[dict]:
     return rows
 
 
-def _fmt(v) -> str:
+def _fmt(v: object) -> str:
     if v is None:
         return "-"
     if isinstance(v, float):
@@ -255,7 +270,9 @@ def _fmt(v) -> str:
     return str(v)
 
 
-def _write_csv_md(path_stem: Path, cols: tuple[str, ...], rows: list[dict], title: str) -> None:
+def _write_csv_md(
+    path_stem: Path, cols: tuple[str, ...], rows: list[dict[str, Any]], title: str
+) -> None:
     with path_stem.with_suffix(".csv").open("w", newline="") as fh:
         wr = csv.DictWriter(fh, fieldnames=list(cols))
         wr.writeheader()
@@ -265,7 +282,9 @@ def _write_csv_md(path_stem: Path, cols: tuple[str, ...], rows: list[dict], titl
     path_stem.with_suffix(".md").write_text("\n".join(lines) + "\n")
 
 
-def write_tables(results: dict, onedst: dict, out_dir: Path) -> None:
+def write_tables(
+    results: dict[Geometry, CaseResult], onedst: dict[Geometry, OneDStage], out_dir: Path
+) -> None:
     _write_csv_md(
         out_dir / "seed_table",
         TABLE_COLUMNS,
@@ -280,9 +299,9 @@ def write_tables(results: dict, onedst: dict, out_dir: Path) -> None:
         "inflow_rest_ml_s",
         "inflow_hyperaemia_ml_s",
     )
-    rows = []
+    rows: list[dict[str, Any]] = []
     for (sev, length), st in sorted(onedst.items(), key=lambda kv: (kv[0][1], kv[0][0])):
-        rest, hyp = st.traces["rest"], st.traces["hyperaemia"]
+        rest, hyp = st.traces[Condition.REST], st.traces[Condition.HYPERAEMIA]
         rows.append(
             {
                 "severity_percent": sev,

@@ -11,13 +11,40 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Protocol
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from solver.indices import FFR_CUTOFF, IFR_CUTOFF  # noqa: E402
+from solver.indices import FFR_CUTOFF, IFR_CUTOFF, CutOff  # noqa: E402
+from solver.vocabulary import Condition  # noqa: E402
+
+if TYPE_CHECKING:
+    from solver.pipeline.stages import OneDStage
+    from solver.results import CaseResult, IndexSet
+
+Geometry = tuple[float, float]
+"""A study geometry: (severity %, lesion length mm)."""
+
+
+class Study(Protocol):
+    """What the figures read of a :class:`research.seed_study.SeedStudy` (a protocol:
+    that module imports this one, so this one may not import it back)."""
+
+    @property
+    def basis(self) -> str: ...
+
+    @property
+    def fidelity(self) -> str: ...
+
+    @property
+    def lengths_mm(self) -> tuple[float, ...]: ...
+
+    @property
+    def rheologies(self) -> tuple[str, ...]: ...
+
 
 MODEL_STYLE = {
     "newtonian": ("C0", "o"),
@@ -27,15 +54,18 @@ MODEL_STYLE = {
 }
 
 
-def _row(res, cond: str, fid: str, rh: str):
+def _row(res: CaseResult, cond: str, fid: str, rh: str) -> IndexSet | None:
     for r in res.indices:
         if (r.condition, r.fidelity, r.rheology) == (cond, fid, rh):
             return r
     return None
 
 
-def _series(results: dict, length: float, cond: str, fid: str, rh: str, attr: str):
-    xs, ys = [], []
+def _series(
+    results: dict[Geometry, CaseResult], length: float, cond: str, fid: str, rh: str, attr: str
+) -> tuple[list[float], list[float]]:
+    xs: list[float] = []
+    ys: list[float] = []
     for (sev, seg_len), res in sorted(results.items()):
         if seg_len != length:
             continue
@@ -46,11 +76,19 @@ def _series(results: dict, length: float, cond: str, fid: str, rh: str, attr: st
     return xs, ys
 
 
-def _models(study) -> list[str]:
+def _models(study: Study) -> list[str]:
     return list(study.rheologies) if study.fidelity == "1d+2d" else []
 
 
-def _vs_severity(study, results, path: Path, cond: str, attr: str, ylabel: str, cut=None):
+def _vs_severity(
+    study: Study,
+    results: dict[Geometry, CaseResult],
+    path: Path,
+    cond: str,
+    attr: str,
+    ylabel: str,
+    cut: CutOff | None = None,
+) -> None:
     length = study.lengths_mm[0]
     fig, ax = plt.subplots(figsize=(6, 4.2))
     for m in _models(study):
@@ -72,10 +110,10 @@ def _vs_severity(study, results, path: Path, cond: str, attr: str, ylabel: str, 
     plt.close(fig)
 
 
-def fig5_inflow(study, onedst: dict, path: Path) -> None:
+def fig5_inflow(study: Study, onedst: dict[Geometry, OneDStage], path: Path) -> None:
     length = study.lengths_mm[0]
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), sharey=False)
-    for ax, cond in zip(axes, ("rest", "hyperaemia"), strict=True):
+    for ax, cond in zip(axes, (Condition.REST, Condition.HYPERAEMIA), strict=True):
         for i, ((sev, seg_len), st) in enumerate(sorted(onedst.items())):
             if seg_len != length:
                 continue
@@ -91,7 +129,7 @@ def fig5_inflow(study, onedst: dict, path: Path) -> None:
     plt.close(fig)
 
 
-def fig10_length(study, results: dict, path: Path) -> None:
+def fig10_length(study: Study, results: dict[Geometry, CaseResult], path: Path) -> None:
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     fid, rh = ("1d+2d", "newtonian") if "newtonian" in _models(study) else ("1d", "newtonian")
     for ax, cond, attr, name, cut in (
@@ -112,7 +150,12 @@ def fig10_length(study, results: dict, path: Path) -> None:
     plt.close(fig)
 
 
-def study_figures(study, results: dict, onedst: dict, out_dir: Path) -> list[Path]:
+def study_figures(
+    study: Study,
+    results: dict[Geometry, CaseResult],
+    onedst: dict[Geometry, OneDStage],
+    out_dir: Path,
+) -> list[Path]:
     """Write the study's figures; returns their paths."""
     paths = []
     if onedst:

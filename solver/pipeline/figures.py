@@ -10,24 +10,35 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from numpy.typing import ArrayLike  # noqa: E402
 
 from solver.indices import WaveformError, find_diastole  # noqa: E402
 from solver.pipeline.flow_field import as_arrays  # noqa: E402
 from solver.results import CaseResult, Waveform  # noqa: E402
 from solver.vocabulary import Fidelity, Rheology  # noqa: E402
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+Series = tuple[ArrayLike, ArrayLike, str]
+"""One plotted line: (t, y, legend label)."""
+
+SeriesOf = Callable[[CaseResult, str, Fidelity, Rheology], Series | None]
+"""The line of (result, condition, fidelity, rheology), or None where it has none."""
+
 COND_TITLE = {"rest": "Rest", "hyperaemia": "Hyperaemia"}
 
 
-def _pick(res: CaseResult, **kw) -> list[Waveform]:
+def _pick(res: CaseResult, **kw: object) -> list[Waveform]:
     return [w for w in res.waveforms if all(getattr(w, k) == v for k, v in kw.items())]
 
 
@@ -44,7 +55,7 @@ def _series_keys(res: CaseResult) -> list[tuple[Fidelity, Rheology]]:
     return keys
 
 
-def _shade_wave_free(ax, res: CaseResult, period: float) -> None:
+def _shade_wave_free(ax: Axes, res: CaseResult, period: float) -> None:
     aortic = _pick(res, condition="rest", location="aortic_root")
     if not aortic:
         return
@@ -86,7 +97,7 @@ def pressure_figure(res: CaseResult, path: Path) -> Path:
     return path
 
 
-def _per_row_figure(res: CaseResult, path: Path, ylabel: str, values_of) -> Path:
+def _per_row_figure(res: CaseResult, path: Path, ylabel: str, values_of: SeriesOf) -> Path:
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.6), sharey=True)
     for ax, cond in zip(axes, ("rest", "hyperaemia"), strict=True):
         for i, (fid, rh) in enumerate(_series_keys(res)):
@@ -106,7 +117,7 @@ def _per_row_figure(res: CaseResult, path: Path, ylabel: str, values_of) -> Path
 
 
 def flow_figure(res: CaseResult, path: Path) -> Path:
-    def values(res, cond, fid, rh):
+    def values(res: CaseResult, cond: str, fid: Fidelity, rh: Rheology) -> Series | None:
         ws = _pick(res, condition=cond, fidelity=fid, rheology=rh, location="lesion")
         return (ws[0].t_s, ws[0].values, _label(ws[0])) if ws else None
 
@@ -114,7 +125,7 @@ def flow_figure(res: CaseResult, path: Path) -> Path:
 
 
 def drop_figure(res: CaseResult, path: Path) -> Path:
-    def values(res, cond, fid, rh):
+    def values(res: CaseResult, cond: str, fid: Fidelity, rh: Rheology) -> Series | None:
         a = _pick(res, condition=cond, fidelity=fid, rheology=rh, location="lesion_proximal")
         d = _pick(res, condition=cond, fidelity=fid, rheology=rh, location="lesion_distal")
         if not (a and d):
@@ -124,7 +135,7 @@ def drop_figure(res: CaseResult, path: Path) -> Path:
     return _per_row_figure(res, path, "Pa - Pd (mmHg)", values)
 
 
-def velocity_figure(field: dict, rheology: str, path: Path) -> Path | None:
+def velocity_figure(field: dict[str, Any], rheology: str, path: Path) -> Path | None:
     """Axial velocity with streamlines and the u < 0 (recirculation) zone, mirrored."""
     need = ("x_m", "r_m", "u_m_s", "v_m_s")
     if not all(k in field for k in need):
@@ -166,7 +177,7 @@ def velocity_figure(field: dict, rheology: str, path: Path) -> Path | None:
 
 
 def case_figures(
-    res: CaseResult, out_dir: Path, flow_fields: Sequence[tuple[str, dict]] = ()
+    res: CaseResult, out_dir: Path, flow_fields: Sequence[tuple[str, dict[str, Any]]] = ()
 ) -> list[Path]:
     """Write all figures of a case into out_dir; return their paths."""
     out_dir.mkdir(parents=True, exist_ok=True)

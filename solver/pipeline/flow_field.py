@@ -7,8 +7,10 @@ are NaN. Also carries the wall line and the recirculation extent along the wall.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 GRID_NX: int = 240
 GRID_NR: int = 24
@@ -25,7 +27,7 @@ def snapshot_from_mesh(
     t_s: float | None = None,
     nx: int = GRID_NX,
     nr: int = GRID_NR,
-) -> dict:
+) -> dict[str, Any]:
     """Regular-grid (r, x) arrays of axial and radial velocity, m/s (NaN outside)."""
     from matplotlib.tri import LinearTriInterpolator, Triangulation
 
@@ -47,7 +49,7 @@ def snapshot_from_mesh(
     U[outside] = np.nan
     V[outside] = np.nan
 
-    def clean(a: np.ndarray) -> list:
+    def clean(a: NDArray[np.float64]) -> list[list[float | None]]:
         return [[None if not np.isfinite(v) else round(float(v), 5) for v in row] for row in a]
 
     return {
@@ -61,7 +63,7 @@ def snapshot_from_mesh(
     }
 
 
-def as_arrays(field: dict) -> dict:
+def as_arrays(field: dict[str, Any]) -> dict[str, Any]:
     """The snapshot with None turned back into NaN arrays."""
     out = dict(field)
     for k in ("u_m_s", "v_m_s"):

@@ -9,6 +9,8 @@ two-way coupling feeds back to the 1D network (:mod:`solver.pipeline.two_way`).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from solver.pipeline import quasi_steady as qs
@@ -20,6 +22,9 @@ from solver.spec import CaseSpec
 from solver.units import PA_TO_MMHG
 from solver.vocabulary import Rheology, Stage, per_rheology
 
+if TYPE_CHECKING:
+    from solver.axisym import SteadyResult
+
 TWO_WAY_FLOW_HEADROOM: float = 1.3
 """Two way, steady solves reach this factor times the one-way peak flow: the flow rises
 when the 2D loss is below the 1D one (the 70 %/10 mm default case: +3 % in the mean)."""
@@ -28,6 +33,16 @@ when the 2D loss is below the 1D one (the 70 %/10 mm default case: +3 % in the m
 def peak_inflow(oned: OneDStage) -> float:
     """Largest |Q| of the 1D lesion inflow over both conditions, m^3/s."""
     return float(np.max(np.abs(np.concatenate([oned.traces[c].q_inflow_m3_s for c in CONDITIONS]))))
+
+
+def _outlet_recovery_mmhg(res: SteadyResult) -> float:
+    """The momentum recovery still to come at the 2D outlet, mmHg (4 decimals). Every
+    result of :func:`~solver.pipeline.quasi_steady.characterise` carries the recovery
+    (its recovered outlet pressure was read there)."""
+    recovery = res.axis_recovery_pa
+    if recovery is None:
+        raise ValueError("this result carries no momentum-recovery data")
+    return round(float(recovery[-1]) * PA_TO_MMHG, 4)
 
 
 def characterise(domain: LesionDomain, oned: OneDStage, headroom: float = 1.0) -> LesionStage:
@@ -56,9 +71,7 @@ def characterise(domain: LesionDomain, oned: OneDStage, headroom: float = 1.0) -
         "n_elements": last.n_elements,
         "n_unknowns": last.n_unknowns,
         "mesh_level": last.mesh.level,
-        "outlet_recovery_mmhg": [
-            round(float(r.axis_recovery_pa[-1]) * PA_TO_MMHG, 4) for r in results
-        ],
+        "outlet_recovery_mmhg": [_outlet_recovery_mmhg(r) for r in results],
         "peak_velocity_m_s": float(last.peak_velocity_m_s),
     }
     s = last.snapshot

@@ -24,6 +24,7 @@ from solver.geometry import StenosisProfile
 from solver.oned.network import (
     FlowFourierInlet,
     FlowTableInlet,
+    Inlet,
     Network,
     SigmoidPressureInlet,
 )
@@ -60,7 +61,7 @@ def with_patient(net: Network, case: CaseSpec) -> Network:
     )
 
 
-def _scaled_flow_inlet(inlet, cardiac_output_l_min: float | None):
+def _scaled_flow_inlet(inlet: Inlet, cardiac_output_l_min: float | None) -> Inlet:
     if cardiac_output_l_min is None:
         return inlet
     target = cardiac_output_l_min * 1e-3 / 60.0  # m^3/s

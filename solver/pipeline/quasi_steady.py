@@ -40,11 +40,17 @@ the time-stepped model instead.
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy.interpolate import PchipInterpolator
 
 from solver.pipeline.errors import CaseFailed
+
+if TYPE_CHECKING:
+    from solver.axisym import AxisymGeometry, AxisymSettings, SteadyResult
+    from solver.rheology import ViscosityModel
 
 FLOW_FRACTIONS: tuple[float, ...] = (0.15, 0.4, 0.7, 1.0)
 """Steady solves at these fractions of the cycle's largest |Q| (both conditions)."""
@@ -62,12 +68,14 @@ the FFR of those lesions differed by at most 0.002 from this one's, so the dp = 
 bQ^2 extrapolation is accurate where it is still used."""
 
 
-def throat_reynolds(q_m3_s: np.ndarray, throat_radius_m: float, rho: float, mu: float):
+def throat_reynolds(
+    q_m3_s: NDArray[np.float64], throat_radius_m: float, rho: float, mu: float
+) -> NDArray[np.float64]:
     """4 rho Q / (pi d mu) at the throat."""
     return 4.0 * rho * np.asarray(q_m3_s, float) / (np.pi * 2.0 * throat_radius_m * mu)
 
 
-def inertance(geom, x_a: float, x_b: float, rho: float, n: int = 2001) -> float:
+def inertance(geom: AxisymGeometry, x_a: float, x_b: float, rho: float, n: int = 2001) -> float:
     """rho * integral_{x_a}^{x_b} dx / A(x) of the 2D lumen, Pa s^2 / m^3."""
     x = np.linspace(x_a, x_b, n)
     area = np.pi * np.asarray(geom.radius(x), float) ** 2
@@ -107,14 +115,21 @@ class PressureDropCurve:
 
 
 def characterise(
-    geom,
-    model,
-    settings,
-    flows: np.ndarray,
+    geom: AxisymGeometry,
+    model: ViscosityModel,
+    settings: AxisymSettings,
+    flows: NDArray[np.float64],
     x_a: float,
     x_b: float,
     outlet_resistance: float = 0.0,
-):
+) -> tuple[
+    NDArray[np.float64],
+    NDArray[np.float64],
+    NDArray[np.float64],
+    list[SteadyResult],
+    float,
+    str | None,
+]:
     """Steady solves at increasing flows until one fails (>= 2 must succeed):
     (flows solved, dp_ab, dp_bo, results, wall s, failure reason or None).
 
