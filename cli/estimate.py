@@ -92,7 +92,7 @@ def estimate_cmd(case_file: Path, out_dir: Path | None, as_json: bool, no_figure
     except CaseFileError as exc:
         _fail(str(exc))
     stages = [Stage.ONED.value]
-    if case.fidelity == Fidelity.ONED_AXISYM:
+    if case.fidelity == Fidelity.ONED_AXISYM.value:  # the spec's Literal, not the enum
         stages += [axisym_stage(n) for n in case.rheology_names]
     try:
         with _Bar(stages, enabled=not as_json) as bar:
