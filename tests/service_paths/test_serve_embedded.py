@@ -2,7 +2,7 @@
 
 The console script in a temporary working directory, every SQLite file (database,
 broker, result backend) in it: migrations at start-up, the embedded worker with beat,
-the API. A documented 1D case goes from HTTP to stored indices; a case whose enqueue
+the API. A 1D case on coarse numerics goes from HTTP to stored indices; a case whose enqueue
 failed (accepted by an API whose broker is broken) is sent again by the beat sweep
 and runs; and a signal to ``serve`` stops it and every process it started.
 """
@@ -34,22 +34,16 @@ from tests.service_paths.procs import (
 
 pytestmark = pytest.mark.timeout(300)
 
-REPO = Path(__file__).resolve().parents[2]
 SWEEP_INTERVAL_S = 10  # COROFLOW_REQUEUE_INTERVAL_S, the smallest accepted
 
 
-FAST_1D = {  # about 5 s of 1D work: 50 %, 10 points per segment, loose periodicity
+# About 5 s of 1D work (coarse grid, loose periodicity; the README's 70 % example runs
+# through the PostgreSQL/Redis stack in tests/integration/test_end_to_end.py).
+FAST_1D = {
     "lesion": {"vessel": "lad_proximal", "severity_percent": 50.0, "length_mm": 10.0},
     "fidelity": "1d",
     "numerics": {"oned_points_per_segment": 10, "oned_periodic_tolerance_mmhg": 5.0},
 }
-
-
-def example_1d() -> dict:
-    """The README's 1D example, with the loosest periodicity tolerance the spec allows."""
-    body = json.loads((REPO / "examples" / "lad_70pct_10mm_1d.json").read_text())
-    assert body["fidelity"] == "1d"
-    return {**body, "numerics": {"oned_periodic_tolerance_mmhg": 5.0}}
 
 
 @pytest.fixture(scope="module")
@@ -77,16 +71,43 @@ def check_succeeded_1d(svc, case_id: str, timeout_s: float) -> dict:
 
 
 def test_a_1d_case_runs_from_http_to_stored_indices(svc):
+    """... and the stored indices are the solver's: the same case through
+    ``coroflow estimate --json`` (run meanwhile) gives the same numbers (rel 1e-9)."""
+    case_file = svc.cwd / "fast_1d.json"
+    case_file.write_text(json.dumps(FAST_1D))
     with svc.client() as c:
-        r = c.post("/v1/cases", json=example_1d())
+        r = c.post("/v1/cases", json=FAST_1D)
         assert r.status_code == 202, r.text
         case_id = r.json()["id"]
         assert r.headers["location"] == f"/v1/cases/{case_id}"
-    check_succeeded_1d(svc, case_id, timeout_s=180)
+    cli = subprocess.Popen(
+        [str(COROFLOW), "estimate", "--json", "--no-figures", str(case_file)],
+        cwd=svc.cwd,
+        env=svc.env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        rows = check_succeeded_1d(svc, case_id, timeout_s=180)
+        out, err = cli.communicate(timeout=180)
+    finally:
+        kill_session(cli.pid)
+    assert cli.returncode == 0, err
+    ref = {
+        (ix["condition"], ix["fidelity"], ix["rheology"]): ix for ix in json.loads(out)["indices"]
+    }
+    assert set(ref) == set(rows)
+    for key, row in rows.items():
+        for name, value in ref[key].items():
+            if isinstance(value, float):
+                assert row[name] == pytest.approx(value, rel=1e-9), (key, name)
+            else:
+                assert row[name] == value, (key, name)
     with svc.client() as c:
-        waves = c.get(f"/v1/cases/{case_id}/waveforms", params={"quantity": "pressure"}).json()[
-            "waveforms"
-        ]
+        waves = c.get(f"/v1/cases/{case_id}/waveforms", params={"quantity": "pressure"})
+    waves = waves.json()["waveforms"]
     assert waves and all(len(w["t_s"]) == len(w["values"]) > 10 for w in waves)
     # everything on the embedded defaults, in the test's own directory
     for name in ("coroflow.sqlite", "broker.sqlite", "celery-results.sqlite"):
