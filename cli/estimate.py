@@ -21,7 +21,8 @@ STAGE_WEIGHTS_2D = 4.0  # a 2D rheology run costs several 1D runs
 
 
 class _Bar:
-    """Overall progress from (stage, percent) callbacks, drawn on stderr."""
+    """Overall progress from (stage, percent) callbacks, drawn on stderr from the first
+    callback on (so an input error found before the solver starts prints no bar)."""
 
     def __init__(self, stages: list[str], enabled: bool) -> None:
         self.weights = {
@@ -34,11 +35,13 @@ class _Bar:
         self.bar: ProgressBar[int] | None = None
 
     def __enter__(self) -> _Bar:
-        if self.enabled:
+        return self
+
+    def _open(self) -> None:
+        if self.enabled and self.bar is None:
             self.bar = click.progressbar(
                 length=1000, label="coroflow", file=sys.stderr, show_percent=True
             ).__enter__()
-        return self
 
     def __exit__(
         self,
@@ -54,6 +57,7 @@ class _Bar:
     def __call__(self, stage: str, percent: float) -> None:
         if stage not in self.done:
             return
+        self._open()
         self.done[stage] = max(self.done[stage], float(percent))
         frac = sum(self.weights[s] * self.done[s] / 100.0 for s in self.done) / self.total
         target = int(1000 * frac)

@@ -11,7 +11,7 @@ stated in the field so that a validation error can name it.
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -346,7 +346,7 @@ class CaseSpec(StrictModel):
         return [Rheology(choice.model) for choice in self.rheology]
 
 
-EXAMPLE_CASE: dict = {
+EXAMPLE_CASE: dict[str, Any] = {
     "lesion": {
         "vessel": "lad_proximal",
         "severity_percent": 70.0,

@@ -9,6 +9,7 @@ from solver.pipeline.coupling import lesion_window
 from solver.pipeline.stages import AxisymStage, OneDStage
 from solver.pipeline.traces import Trace, cycle_grid
 from solver.units import MMHG_TO_PA
+from solver.vocabulary import Condition
 from tests.indices.synthetic import AorticShape, ratio_profile
 
 SHAPE = AorticShape()
@@ -32,8 +33,8 @@ def oned_stage(rest=(0.97, 0.95), hyper=(0.85, 0.85)) -> OneDStage:
         period_s=PERIOD,
         window=lesion_window("lad_proximal", profile),
         traces={
-            "rest": trace(*rest, q_ml_s=1.0, with_1d_extras=True),
-            "hyperaemia": trace(*hyper, q_ml_s=3.0, with_1d_extras=True),
+            Condition.REST: trace(*rest, q_ml_s=1.0, with_1d_extras=True),
+            Condition.HYPERAEMIA: trace(*hyper, q_ml_s=3.0, with_1d_extras=True),
         },
         statistics={"rest": {"wall_s": 1.0}, "hyperaemia": {"wall_s": 1.0}},
     )
@@ -43,8 +44,8 @@ def axisym_stage(rheology: str, rest=(0.97, 0.95), hyper=(0.85, 0.85)) -> Axisym
     return AxisymStage(
         rheology=rheology,
         traces={
-            "rest": trace(*rest, q_ml_s=1.0, with_1d_extras=False),
-            "hyperaemia": trace(*hyper, q_ml_s=3.0, with_1d_extras=False),
+            Condition.REST: trace(*rest, q_ml_s=1.0, with_1d_extras=False),
+            Condition.HYPERAEMIA: trace(*hyper, q_ml_s=3.0, with_1d_extras=False),
         },
         statistics={"rest": {"elements": 100}},
     )

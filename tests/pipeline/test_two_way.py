@@ -9,8 +9,15 @@ import pytest
 
 from solver.axisym import AxisymGeometry
 from solver.geometry import StenosisProfile
-from solver.pipeline import assemble_result, run_axisym_stage, run_oned_stage
-from solver.pipeline.two_way import excess_inertance, fit_excess_loss, reference_resistance
+from solver.pipeline import (
+    assemble_result,
+    run_axisym_stage,
+    run_from_stages,
+    run_lesion_stage,
+    run_oned_stage,
+    run_two_way_stage,
+)
+from solver.pipeline.lesion_loss import excess_inertance, fit_excess_loss, reference_resistance
 from solver.spec import CaseSpec
 from solver.units import PA_TO_MMHG
 
@@ -48,9 +55,13 @@ CASE = {
 }
 
 
-def _run(coupling: str, points: int):
+def _case(coupling: str, points: int) -> CaseSpec:
     numerics = {**CASE["numerics"], "coupling": coupling, "oned_points_per_segment": points}
-    case = CaseSpec.model_validate({**CASE, "numerics": numerics})
+    return CaseSpec.model_validate({**CASE, "numerics": numerics})
+
+
+def _run(coupling: str, points: int):
+    case = _case(coupling, points)
     oned = run_oned_stage(case)
     ax = run_axisym_stage(case, oned, "newtonian")
     return oned, ax, assemble_result(case, oned, [ax])
@@ -58,7 +69,18 @@ def _run(coupling: str, points: int):
 
 @pytest.fixture(scope="module")
 def both_couplings():
-    return {coupling: _run(coupling, 12) for coupling in ("one_way", "two_way")}
+    """One way through run_axisym_stage; two way stage by stage, keeping the re-run."""
+    one_way = _run("one_way", 12)
+    case = _case("two_way", 12)
+    oned = run_oned_stage(case)
+    lesion = run_lesion_stage(case, oned, "newtonian")
+    rerun = run_two_way_stage(case, oned, lesion)
+    ax = run_from_stages(case, oned, "newtonian", lesion, rerun)
+    return {
+        "one_way": one_way,
+        "two_way": (oned, ax, assemble_result(case, oned, [ax])),
+        "rerun": rerun,
+    }
 
 
 def _mean(tr, name):
@@ -72,7 +94,8 @@ def test_two_way_makes_the_2d_pa_match_the_network(both_couplings) -> None:
     the a Q + b Q^2 fit (rms ~0.1 mmHg), the extrapolation above throat Re 1500 and the
     inertance, which the steady curves carry differently, over a cycle of ~100 mmHg."""
     oned1, ax1, _ = both_couplings["one_way"]
-    oned2, ax2, res2 = both_couplings["two_way"]
+    _, ax2, res2 = both_couplings["two_way"]
+    rerun = both_couplings["rerun"].oned
     st = ax2.statistics["hyperaemia"]
     assert (
         st["coupling"] == "two_way" and st["oned_rerun"]["hyperaemia"]["stenosis_model"] == "lumped"
@@ -80,10 +103,12 @@ def test_two_way_makes_the_2d_pa_match_the_network(both_couplings) -> None:
     for cond in ("rest", "hyperaemia"):
         one_way_gap = _mean(ax1.traces[cond], "p_a_pa") - _mean(oned1.traces[cond], "p_a_pa")
         pa_2d = _mean(ax2.traces[cond], "p_a_pa")
-        # the re-run's own 1D Pa: the 2D traces are driven by its flow
-        q2 = float(np.mean(ax2.traces[cond].q_lesion_m3_s))
-        assert q2 > 0
-        assert abs(pa_2d - _mean(oned1.traces[cond], "p_a_pa")) < 1.0, (cond, pa_2d)
+        pa_rerun = _mean(rerun.traces[cond], "p_a_pa")
+        # the 2D traces are driven by the re-run's flow, and their Pa is the re-run's Pa
+        np.testing.assert_array_equal(
+            ax2.traces[cond].q_lesion_m3_s, rerun.traces[cond].q_inflow_m3_s
+        )
+        assert abs(pa_2d - pa_rerun) < 1.0, (cond, pa_2d, pa_rerun)
         if cond == "hyperaemia":
             assert abs(one_way_gap) > 3.0  # the one-way inconsistency this removes
     assert not any("one way" in w for w in res2.warnings)
