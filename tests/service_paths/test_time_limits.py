@@ -85,9 +85,9 @@ def test_the_hard_limit_kills_a_1d_stage_and_the_case_fails_naming_it(limited, s
 @pytest.mark.xfail(
     strict=True,
     reason=(
-        "issue 10 item 9: the soft time limit does not stop the 1D stage (its "
-        "SoftTimeLimitExceeded reaches the task only when the stage's solver threads "
-        "end); the hard kill ends it instead"
+        "issue 10 item 9: the soft time limit does not stop the 1D stage: the worker "
+        "logs 'Soft time limit (10s) exceeded' and the stage runs on until the hard "
+        "kill at 20 s"
     ),
 )
 def test_the_soft_limit_stops_a_1d_stage(limited, slow_1d):
