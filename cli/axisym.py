@@ -19,6 +19,7 @@ import click
 
 from cli.axisym_grid import grid_study_command
 from solver.units import M_TO_MM, ML_TO_M3, MM_TO_M, MMHG_TO_PA
+from solver.vocabulary import RHEOLOGY_NAMES
 
 if TYPE_CHECKING:
     import numpy as np
@@ -128,7 +129,7 @@ def _geometry_options(f: F) -> F:
         ),
         click.option(
             "--rheology",
-            type=click.Choice(["newtonian", "power_law", "carreau_yasuda", "casson"]),
+            type=click.Choice(RHEOLOGY_NAMES),
             default="newtonian",
             show_default=True,
         ),

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import click
 
 from solver.units import ML_TO_M3
+from solver.vocabulary import RHEOLOGY_NAMES
 
 if TYPE_CHECKING:
     from solver.axisym import AxisymGeometry
@@ -63,7 +64,7 @@ def _levels(text: str) -> list[int]:
 )
 @click.option(
     "--rheology",
-    type=click.Choice(["newtonian", "power_law", "carreau_yasuda", "casson"]),
+    type=click.Choice(RHEOLOGY_NAMES),
     default="newtonian",
     show_default=True,
 )

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import click
 
+from solver.vocabulary import Fidelity
+
 
 @click.group()
 def study_cli() -> None:
@@ -28,7 +30,12 @@ def study_cli() -> None:
     show_default=True,
     help="Severity basis of 40/50/70 %.",
 )
-@click.option("--fidelity", type=click.Choice(["1d", "1d+2d"]), default="1d+2d", show_default=True)
+@click.option(
+    "--fidelity",
+    type=click.Choice([f.value for f in Fidelity]),
+    default=Fidelity.ONED_AXISYM.value,
+    show_default=True,
+)
 @click.option(
     "--jobs", type=int, default=None, help="Parallel processes (default: the available cores)."
 )

@@ -32,6 +32,7 @@ from solver.oned.network import (
 )
 from solver.oned.settings import OneDSettings
 from solver.oned.waveforms import aortic_pressure, lv_pressure
+from solver.units import MMHG_TO_PA
 
 TABLE_POINTS = 4000
 MAX_SIZE_SCALE = 4.0
@@ -153,7 +154,7 @@ def _inlet_tables(
     tt = np.linspace(0.0, period, TABLE_POINTS + 1)
     inlet = net.inlet
     hr = 60.0 / period
-    sys_pa, dia_pa = 120.0 * 133.322387415, 80.0 * 133.322387415
+    sys_pa, dia_pa = 120.0 * MMHG_TO_PA, 80.0 * MMHG_TO_PA
     if isinstance(inlet, SigmoidPressureInlet):
         sys_pa, dia_pa, hr = inlet.systolic_pa, inlet.diastolic_pa, inlet.heart_rate_bpm
         tab = aortic_pressure(tt, sys_pa, dia_pa, hr)
