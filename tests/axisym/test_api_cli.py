@@ -45,13 +45,19 @@ def test_all_rheologies_converge_with_consistent_outputs(results, geom):
         assert res.flow_check < 0.01
         # the section pressure at the outlet is the prescribed traction pressure (0)
         assert abs(res.pressure_at(geom.x_end_m)) < 1e-3 * res.pressure_drop_pa()
-        # shear-thinning blood models stay within a factor ~1.5 of the Newtonian drop
-        # at these shear rates (> 100 1/s in the throat, where mu -> mu_inf)
-        assert 0.6 < res.pressure_drop_pa() / dp_newt < 1.6
+        # at the throat's shear rates (1e3-1e4 1/s) the blood models' viscosities are
+        # within 8 % of the Newtonian 3.5 mPa s, and at throat Re ~210 most of the loss
+        # is convective (separation), so the drops agree to 2 % (measured: power law
+        # -0.48 %, Carreau-Yasuda +0.17 %, Casson +0.86 %)
+        assert res.pressure_drop_pa() / dp_newt == pytest.approx(1.0, abs=0.02)
         # a jet separates downstream of the throat
         assert res.separation_x_m and res.separation_x_m[0] > geom.markers_m["throat"]
         assert res.n_elements > 0 and res.n_unknowns > res.n_elements
         assert res.snapshot.viscosity_pa_s.shape == res.snapshot.x_m.shape
+    # and they order as their high-shear viscosities: power law (mu_inf 3.45 mPa s)
+    # below Newtonian below Carreau-Yasuda below Casson
+    drop = {name: res.pressure_drop_pa() for name, res in results.items()}
+    assert drop["power_law"] < dp_newt < drop["carreau_yasuda"] < drop["casson"]
     # the Newtonian viscosity field is constant; Carreau-Yasuda's is not
     assert np.ptp(results["newtonian"].viscosity_field) == 0.0
     assert np.ptp(results["carreau_yasuda"].viscosity_field) > 1e-3

@@ -29,6 +29,7 @@ from app.migrate import upgrade
 from app.models import Case, CaseStage, Tenant, WaveformRow, utcnow
 from app.queue import build_celery, plan_task_ids
 from app.settings import Settings
+from solver.pipeline.stages import OneDStage
 from solver.spec import EXAMPLE_CASE
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(1500)]
@@ -253,7 +254,8 @@ def test_a_1d_case_goes_from_http_to_stored_results(stack, submitted):
         csv_text = c.get(f"/v1/cases/{case_id}/waveforms", params={"format": "csv"}).text
         assert csv_text.count("\n") > 100
     stages, wave_rows = stored_rows(stack.pg_url, case_id)
-    assert stages["oned"].output and stages["oned"].output["kind"] == "oned_stage"
+    stored = OneDStage.from_dict(stages["oned"].output)  # the stored 1D stage reads back
+    assert set(stored.traces) == {"rest", "hyperaemia"} and stored.period_s > 0
     assert wave_rows and all(len(w.samples) == 4 * w.n_samples for w in wave_rows)
 
 

@@ -51,8 +51,12 @@ def test_1d2d_rows_and_agreement_warning(coarse_2d) -> None:
     # out). Tolerance 5 %: at 10 points per segment the 1D flow is interpolated between
     # 4.5 mm cells next to the lesion's steep area gradient (3 % seen).
     assert two.mean_flow_ml_s == pytest.approx(one.mean_flow_ml_s, rel=5e-2)
-    warned = any("FFR" in w and "differ" in w for w in res.warnings)
-    assert warned is (abs(two.ffr - one.ffr) > AGREEMENT_LIMIT)
+    # a 45 % lesion loses little to separation, so the 1D area-profile model and the 2D
+    # model agree within the agreement limit and no disagreement warning is raised
+    # (measured: 1D 0.925, 2D 0.910; at 60 % they differ by 0.10 and the warning fires,
+    # which tests/pipeline/test_assemble.py checks on synthetic stages)
+    assert abs(two.ffr - one.ffr) <= AGREEMENT_LIMIT
+    assert not any("FFR" in w and "differ" in w for w in res.warnings)
     rest2 = _row(res, "rest", "1d+2d")
     assert two.ffr < rest2.pd_pa
 
