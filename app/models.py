@@ -26,6 +26,7 @@ from sqlalchemy import (
     String,
     Text,
     UniqueConstraint,
+    text,
 )
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
@@ -70,6 +71,7 @@ class Case(Base):
         UniqueConstraint("tenant_id", "idempotency_key", name="uq_cases_tenant_idempotency"),
         Index("ix_cases_tenant_created", "tenant_id", "created_at"),
         Index("ix_cases_status_created", "status", "created_at"),
+        Index("ix_cases_status_lease", "status", "lease_expires_at"),
     )
 
     id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_id)
@@ -92,6 +94,14 @@ class Case(Base):
     enqueued_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)
     started_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)
     finished_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)
+    lease_owner: Mapped[str | None] = mapped_column(String(200), nullable=True)
+    """The worker running the case (``hostname:pid``), while it holds the lease."""
+    lease_expires_at: Mapped[datetime | None] = mapped_column(
+        DateTime(timezone=True), nullable=True
+    )
+    """Renewed by the worker while a stage runs; past it, the case is resumed or failed."""
+    attempts: Mapped[int] = mapped_column(Integer, default=0, server_default=text("0"))
+    """How many times the case was (re)started after its lease expired."""
 
 
 class CaseStage(Base):
@@ -146,3 +156,32 @@ class WaveformRow(Base):
     n_samples: Mapped[int] = mapped_column(Integer)
     t_s: Mapped[bytes] = mapped_column(LargeBinary)
     samples: Mapped[bytes] = mapped_column(LargeBinary)
+
+
+class WorkerRow(Base):
+    """A live worker process, renewed while it runs (``/readyz`` needs one)."""
+
+    __tablename__ = "workers"
+
+    id: Mapped[str] = mapped_column(String(200), primary_key=True)
+    """``hostname:pid``."""
+    hostname: Mapped[str] = mapped_column(String(200))
+    pid: Mapped[int] = mapped_column(Integer)
+    queues: Mapped[list] = mapped_column(JSON)
+    started_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+    last_seen_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+
+
+class DashboardSession(Base):
+    """A server-side dashboard session; the cookie holds an opaque token whose SHA-256
+    hex digest is ``id`` (the API key itself is never in the cookie)."""
+
+    __tablename__ = "dashboard_sessions"
+
+    id: Mapped[str] = mapped_column(String(64), primary_key=True)
+    tenant_id: Mapped[str] = mapped_column(ForeignKey("tenants.id", ondelete="CASCADE"), index=True)
+    api_key_id: Mapped[str] = mapped_column(ForeignKey("api_keys.id", ondelete="CASCADE"))
+    created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+    last_seen_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+    expires_at: Mapped[datetime] = mapped_column(DateTime(timezone=True))
+    revoked_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)

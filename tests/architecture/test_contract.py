@@ -224,3 +224,35 @@ def test_migration_0002_moves_index_values_to_json_and_back(tmp_path) -> None:
         assert "indices" not in {c["name"] for c in inspect(conn).get_columns("case_results")}
     engine.dispose()
     assert back == row
+
+
+def test_upgrading_through_a_batch_migration_keeps_the_child_rows(tmp_path) -> None:
+    """SQLite alters `cases` by copying it to a new table; the children of the old
+    table (stages, results) must not be cascade-deleted on the way (migrations/env.py
+    turns the foreign keys off while migrating)."""
+    url = f"sqlite:///{tmp_path}/b.sqlite"
+    upgrade(url, "0002")
+    engine = create_engine(url)
+    with engine.begin() as conn:
+        conn.exec_driver_sql(
+            "INSERT INTO tenants (id, name, created_at) VALUES ('t1', 't', '2026-01-01')"
+        )
+        conn.exec_driver_sql(
+            "INSERT INTO cases (id, tenant_id, status, stage, progress, inputs, request_hash,"
+            " solver_version, task_ids, created_at, updated_at) VALUES ('c1', 't1',"
+            " 'running', 'oned', 10, '{}', 'h', 'v', '{}', '2026-01-01', '2026-01-01')"
+        )
+        conn.exec_driver_sql(
+            "INSERT INTO case_stages (case_id, name, progress, started_at)"
+            " VALUES ('c1', 'oned', 10, '2026-01-01')"
+        )
+    upgrade(url)
+    downgrade(url, "0002")
+    upgrade(url)
+    with engine.connect() as conn:
+        assert conn.exec_driver_sql("SELECT count(*) FROM case_stages").scalar() == 1
+        assert conn.exec_driver_sql("SELECT attempts FROM cases").scalar() == 0
+        # and the foreign keys are enforced again on the service's connections
+    with session_scope(url) as s:
+        assert s.execute(text("PRAGMA foreign_keys")).scalar() == 1
+    engine.dispose()
