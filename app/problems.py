@@ -24,8 +24,10 @@ TITLES = {
     405: "Method Not Allowed",
     406: "Not Acceptable",
     409: "Conflict",
+    413: "Content Too Large",
     415: "Unsupported Media Type",
     422: "Unprocessable Content",
+    429: "Too Many Requests",
     500: "Internal Server Error",
     503: "Service Unavailable",
 }
@@ -130,7 +132,9 @@ def problem_responses(*statuses: int) -> dict[int | str, dict[str, Any]]:
         401: "Missing, unknown or revoked API key.",
         404: "No such case for this tenant.",
         409: "The case is not in a state that allows this.",
+        413: "The request body is larger than the service accepts (COROFLOW_MAX_BODY_BYTES).",
         422: "Validation failed; `errors` names each offending field and its bound.",
+        429: "Over the tenant's submission rate or its cap on unfinished cases; see Retry-After.",
         503: "A dependency (database or broker) is unreachable.",
     }
     return {

@@ -13,10 +13,11 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
+from solver.vocabulary import ONED_RHEOLOGY, Rheology
 from solver.vocabulary import RHEOLOGY_NAMES as RHEOLOGY_NAMES  # re-exported
-from solver.vocabulary import Rheology
 
 CoronarySegment = Literal[
     "left_main",
@@ -339,6 +340,47 @@ class CaseSpec(StrictModel):
         if len(set(names)) != len(names):
             raise ValueError("rheology: each model may be requested at most once")
         return self
+
+    @model_validator(mode="after")
+    def _rheology_runs_at_fidelity(self) -> CaseSpec:
+        """A ``1d`` case runs the Newtonian 1D model only (its viscosity is the
+        network's): asking it for another model, or for Newtonian parameters, would be
+        silently ignored, so it is an error on ``rheology`` that says what to ask for."""
+        if self.fidelity != "1d":
+            return self
+        others = [c.model for c in self.rheology if c.model != ONED_RHEOLOGY]
+        overridden = [
+            c.model
+            for c in self.rheology
+            if c.model == ONED_RHEOLOGY and c.parameters != NewtonianParams()
+        ]
+        if not others and not overridden:
+            return self
+        if others:
+            what = (
+                f"fidelity '1d' runs the Newtonian 1D model only, so {', '.join(others)} "
+                "would not be computed"
+            )
+        else:
+            what = (
+                "fidelity '1d' runs the 1D model with the network's blood viscosity, so "
+                "Newtonian parameters would not be used"
+            )
+        message = (
+            f'{what}: ask for rheology [{{"model": "newtonian"}}] (or leave it out) '
+            "with fidelity '1d', or for fidelity '1d+2d' to run each requested model in "
+            "the 2D lesion model"
+        )
+        raise ValidationError.from_exception_data(
+            type(self).__name__,
+            [
+                InitErrorDetails(
+                    type=PydanticCustomError("rheology_not_run", message),
+                    loc=("rheology",),
+                    input=[c.model for c in self.rheology],
+                )
+            ],
+        )
 
     @property
     def rheology_names(self) -> list[Rheology]:

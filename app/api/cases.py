@@ -2,18 +2,22 @@
 
 from __future__ import annotations
 
+import uuid
 from datetime import datetime
 from typing import Annotated, Literal
 
-from fastapi import APIRouter, Body, Header, Path, Query, Request, Response
+from fastapi import APIRouter, Body, Header, Query, Request, Response
 from fastapi.responses import JSONResponse
+from pydantic import AfterValidator
 from sqlalchemy.orm import Session
 
 from app import cases as svc
-from app.deps import EnqueuerDep, SessionDep, TenantDep
+from app.deps import EnqueuerDep, SessionDep, SettingsDep, TenantDep
+from app.limits import check_submission_limits, is_replay
 from app.models import Case, Tenant
 from app.problems import ProblemError, problem_responses
 from app.schemas import CasePage, CaseResultPublic, CaseStatus, FieldError, WaveformList
+from app.validation import MAX_TEXT_LENGTH, CaseIdPath, Offset, PageSize, no_control_chars
 from solver.results import WAVEFORM_CSV_COLUMNS, waveforms_csv
 from solver.spec import EXAMPLE_CASE, CaseSpec
 from solver.vocabulary import (
@@ -27,13 +31,13 @@ from solver.vocabulary import (
 
 router = APIRouter(prefix="/v1/cases", tags=["cases"])
 
-CaseId = Annotated[str, Path(description="Case id (UUID).", max_length=36)]
+CaseId = CaseIdPath
 
 EXAMPLE_1D = {**EXAMPLE_CASE, "fidelity": "1d"}
 
 
-def _case_or_404(session: Session, tenant: Tenant, case_id: str) -> Case:
-    case = svc.get_case(session, tenant.id, case_id)
+def _case_or_404(session: Session, tenant: Tenant, case_id: uuid.UUID) -> Case:
+    case = svc.get_case(session, tenant.id, str(case_id))
     if case is None:
         raise ProblemError(404, f"No case {case_id} for this tenant.")
     return case
@@ -70,12 +74,13 @@ def _network_checks(request: Request, spec: CaseSpec) -> None:
                 "Location": {"schema": {"type": "string"}, "description": "The case's status URL."}
             },
         },
-        **problem_responses(400, 401, 422),
+        **problem_responses(400, 401, 413, 422, 429),
     },
 )
 def submit_case(
     request: Request,
     response: Response,
+    settings: SettingsDep,
     session: SessionDep,
     enqueuer: EnqueuerDep,
     tenant: TenantDep,
@@ -93,11 +98,14 @@ def submit_case(
         Header(
             alias="Idempotency-Key",
             min_length=1,
-            max_length=200,
+            max_length=MAX_TEXT_LENGTH,
             description="Client-chosen key making the submission safe to retry.",
         ),
+        AfterValidator(no_control_chars),
     ] = None,
 ) -> CaseStatus:
+    if not is_replay(session, tenant.id, idempotency_key):  # a replay is never limited
+        check_submission_limits(session, tenant.id, settings)
     _network_checks(request, spec)
     try:
         created = svc.create_case(session, enqueuer, tenant.id, spec, idempotency_key)
@@ -137,8 +145,8 @@ def list_cases(
     created_before: Annotated[
         datetime | None, Query(description="Created before (ISO 8601).")
     ] = None,
-    limit: Annotated[int, Query(ge=1, le=100, description="Page size (1 to 100).")] = 20,
-    offset: Annotated[int, Query(ge=0, le=1_000_000, description="Items to skip.")] = 0,
+    limit: PageSize = 20,
+    offset: Offset = 0,
 ) -> CasePage:
     rows, total = svc.list_cases(
         session,

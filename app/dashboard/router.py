@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Annotated
 from urllib.parse import parse_qs
 
-from fastapi import APIRouter, Cookie, Query, Request
+from fastapi import APIRouter, Cookie, Request
 from fastapi.responses import HTMLResponse, RedirectResponse, Response
 from fastapi.templating import Jinja2Templates
 from markupsafe import Markup
@@ -16,6 +16,7 @@ from app import cases as svc
 from app.dashboard.svg import line_plot
 from app.deps import SessionDep
 from app.keys import tenant_for_token
+from app.validation import Offset, StatusText
 from solver.results import index_cells, index_columns
 from solver.vocabulary import CaseState, WaveformQuantity
 
@@ -66,8 +67,8 @@ def case_list(
     request: Request,
     session: SessionDep,
     key: Annotated[str | None, Cookie(alias=COOKIE)] = None,
-    status: Annotated[str | None, Query()] = None,
-    offset: Annotated[int, Query(ge=0)] = 0,
+    status: StatusText = None,
+    offset: Offset = 0,
 ) -> Response:
     tenant = tenant_for_token(session, key) if key else None
     if tenant is None:
