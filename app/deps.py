@@ -10,6 +10,7 @@ from fastapi.security import APIKeyHeader
 from sqlalchemy.orm import Session
 
 from app.keys import tenant_for_token
+from app.logging_setup import bind_log_context
 from app.models import Tenant
 from app.problems import ProblemError
 from app.queue import Enqueuer
@@ -58,6 +59,7 @@ def get_tenant(
         raise ProblemError(
             401, "Unknown or revoked API key.", headers={"WWW-Authenticate": API_KEY_HEADER}
         )
+    bind_log_context(tenant_id=tenant.id)
     return tenant
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 from pathlib import Path
+from typing import Literal
 
 from pydantic import Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
@@ -70,33 +71,34 @@ class Settings(BaseSettings):
     secure_cookies: bool = Field(
         default=False, description="Mark the dashboard cookie Secure (set behind HTTPS)."
     )
-    # --- limits, security headers, API docs (issue 10; docs/security.md) ---
-    max_body_bytes: int = Field(
-        default=1_048_576,
-        ge=1024,
-        description="Largest request body, bytes; a larger one is a 413 before it is parsed.",
-    )
-    submission_rate_limit: int = Field(
-        default=60,
-        ge=0,
-        description="Cases one tenant may submit per submission_rate_window_s (0: no limit).",
-    )
-    submission_rate_window_s: int = Field(
-        default=60, ge=1, description="Window of the per-tenant submission rate limit, s."
-    )
-    max_unfinished_cases: int = Field(
-        default=100,
-        ge=0,
-        description="Queued + running cases one tenant may have at once (0: no limit).",
-    )
-    behind_tls: bool = Field(
-        default=False,
-        description="The service is reached over HTTPS (a TLS proxy): send HSTS on every response.",
-    )
-    openapi_docs: bool = Field(
-        default=True, description="Serve /docs, /redoc and /openapi.json (false: 404)."
-    )
     log_level: str = Field(default="info", description="Log level of API and worker.")
+    # --- dashboard sessions and logs (docs/security-dashboard.md) ---
+    log_format: Literal["json", "text"] = Field(
+        default="json", description="Log lines of API and worker: JSON lines or plain text."
+    )
+    dashboard_idle_timeout_s: int = Field(
+        default=1800, ge=60, description="A dashboard session unused this long expires, s."
+    )
+    dashboard_absolute_timeout_s: int = Field(
+        default=28800, ge=60, description="A dashboard session expires this long after login, s."
+    )
+    dashboard_rotate_after_s: int = Field(
+        default=900,
+        ge=10,
+        description="A dashboard session older than this gets a new id (the old one dies), s.",
+    )
+    dashboard_allowed_origins: str = Field(
+        default="",
+        description=(
+            "Comma-separated origins (https://host[:port]) allowed to POST the dashboard's "
+            "login and logout besides the request's own host."
+        ),
+    )
+    dashboard_allow_missing_origin: bool = Field(
+        default=False,
+        description="Accept a dashboard login/logout POST that has neither Origin nor Referer.",
+    )
+    # --- end dashboard sessions and logs ---
 
     @model_validator(mode="after")
     def _limits_ordered(self) -> Settings:

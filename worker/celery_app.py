@@ -31,3 +31,6 @@ def _sweep_at_start(sender: object = None, **_kwargs: object) -> None:
             log.warning("re-enqueued %d stale queued case(s) at start-up", n)
     except Exception:  # the database may not be up yet; beat retries later
         log.exception("stale-case sweep at start-up failed")
+
+
+import worker.logging_signals  # noqa: E402,F401  (the worker's logging set-up)

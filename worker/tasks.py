@@ -45,6 +45,7 @@ from solver.vocabulary import (
 )
 from worker import store
 from worker.celery_app import celery, settings
+from worker.logging_signals import stage_log_context
 from worker.sweep import sweep
 
 log = logging.getLogger(__name__)
@@ -99,6 +100,7 @@ class CaseTask(Task):
                 log.exception("could not mark case %s failed", args[0])
 
 
+@stage_log_context  # case_id, task, stage in the log lines of the stage
 def _run_stage(
     task: Task,
     case_id: str,

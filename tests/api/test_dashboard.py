@@ -1,20 +1,29 @@
-"""The dashboard: API-key login (HttpOnly cookie), the tenant's cases, one case's
-indices and inline-SVG waveform plots; other tenants' cases stay invisible."""
+"""The dashboard: API-key login (a server-side session in an HttpOnly cookie), the
+tenant's cases, one case's indices and inline-SVG waveform plots; other tenants' cases
+stay invisible. Sessions, Origin checks and hostile inputs: test_dashboard_sessions.py."""
 
 from __future__ import annotations
+
+import re
 
 from app.db import session_scope
 from app.keys import create_key
 from tests.api.helpers import complete_case, example_case
+
+ORIGIN = {"Origin": "http://testserver"}  # the TestClient's own origin
 
 
 def login(client, token):
     return client.post(
         "/dashboard/login",
         content=f"api_key={token}",
-        headers={"Content-Type": "application/x-www-form-urlencoded"},
+        headers={"Content-Type": "application/x-www-form-urlencoded", **ORIGIN},
         follow_redirects=False,
     )
+
+
+def csrf_of(page: str) -> str:
+    return re.search(r'name="csrf" value="([0-9a-f]+)"', page).group(1)
 
 
 def test_pages_need_a_login(client):
@@ -27,7 +36,7 @@ def test_pages_need_a_login(client):
 def test_bad_key_is_refused(client):
     r = login(client, "cf_nope_nope")
     assert r.status_code == 401 and "Unknown or revoked" in r.text
-    assert "coroflow_key" not in r.headers.get("set-cookie", "")
+    assert "set-cookie" not in r.headers
 
 
 def test_login_lists_cases_and_shows_indices_and_svg_plots(client, auth, tenant_key, settings):
@@ -58,7 +67,12 @@ def test_other_tenants_case_is_not_shown_and_names_are_escaped(client, auth, set
     listing = client.get("/dashboard")
     assert "<script>alert(1)</script>" not in listing.text
     assert "&lt;script&gt;" in listing.text
-    out = client.post("/dashboard/logout", follow_redirects=False)
+    out = client.post(
+        "/dashboard/logout",
+        data={"csrf": csrf_of(listing.text)},
+        headers=ORIGIN,
+        follow_redirects=False,
+    )
     assert out.status_code == 303
     client.cookies.clear()
     assert client.get("/dashboard", follow_redirects=False).status_code == 303
