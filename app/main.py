@@ -10,10 +10,14 @@ from fastapi.openapi.utils import get_openapi
 from app.api import cases, health
 from app.dashboard import router as dashboard_router
 from app.db import session_factory
+from app.docs_ui import install_docs
+from app.limits import BodyLimit
 from app.logging_setup import LogContextMiddleware, setup_logging
 from app.problems import install_problem_handlers, problem_media_types
 from app.queue import CeleryEnqueuer, Enqueuer
+from app.security import SecurityHeaders
 from app.settings import Settings, get_settings
+from app.validation import RequestGuard
 from solver.spec import CaseSpec
 from solver.vocabulary import SOLVER_VERSION
 
@@ -47,6 +51,9 @@ def create_app(
         title="coroflow",
         version=SOLVER_VERSION,
         description=DESCRIPTION,
+        docs_url=None,
+        redoc_url=None,
+        openapi_url="/openapi.json" if settings.openapi_docs else None,
         openapi_tags=[
             {"name": "cases", "description": "Submit cases and read their results."},
             {"name": "health", "description": "Liveness and readiness probes."},
@@ -57,10 +64,17 @@ def create_app(
     app.state.enqueuer = enqueuer or CeleryEnqueuer(settings)
     app.state.case_checker = case_checker or _solver_check
     install_problem_handlers(app)
+    # inner to outer: the control-character guard, the body cap, the security
+    # headers; all run before routing, the key check and body parsing
+    app.add_middleware(RequestGuard)
+    app.add_middleware(BodyLimit, max_bytes=settings.max_body_bytes)
+    app.add_middleware(SecurityHeaders, behind_tls=settings.behind_tls)
     app.add_middleware(LogContextMiddleware)  # outermost added last: keep it the last one
     app.include_router(health.router)
     app.include_router(cases.router)
     app.include_router(dashboard_router.router)
+    if settings.openapi_docs:
+        install_docs(app)
 
     def openapi() -> dict:
         if app.openapi_schema is None:

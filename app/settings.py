@@ -71,6 +71,32 @@ class Settings(BaseSettings):
     secure_cookies: bool = Field(
         default=False, description="Mark the dashboard cookie Secure (set behind HTTPS)."
     )
+    # --- limits, security headers, API docs (issue 10; docs/security.md) ---
+    max_body_bytes: int = Field(
+        default=1_048_576,
+        ge=1024,
+        description="Largest request body, bytes; a larger one is a 413 before it is parsed.",
+    )
+    submission_rate_limit: int = Field(
+        default=60,
+        ge=0,
+        description="Cases one tenant may submit per submission_rate_window_s (0: no limit).",
+    )
+    submission_rate_window_s: int = Field(
+        default=60, ge=1, description="Window of the per-tenant submission rate limit, s."
+    )
+    max_unfinished_cases: int = Field(
+        default=100,
+        ge=0,
+        description="Queued + running cases one tenant may have at once (0: no limit).",
+    )
+    behind_tls: bool = Field(
+        default=False,
+        description="The service is reached over HTTPS (a TLS proxy): send HSTS on every response.",
+    )
+    openapi_docs: bool = Field(
+        default=True, description="Serve /docs, /redoc and /openapi.json (false: 404)."
+    )
     log_level: str = Field(default="info", description="Log level of API and worker.")
     # --- dashboard sessions and logs (docs/security-dashboard.md) ---
     log_format: Literal["json", "text"] = Field(

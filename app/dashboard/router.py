@@ -22,6 +22,7 @@ from app.deps import SessionDep
 from app.keys import tenant_for_token
 from app.logging_setup import bind_log_context
 from app.settings import Settings
+from app.validation import Offset, StatusText
 from solver.results import index_cells, index_columns
 from solver.vocabulary import CaseState, WaveformQuantity
 
@@ -146,8 +147,8 @@ def case_list(
     request: Request,
     session: SessionDep,
     token: Annotated[str | None, Cookie(alias=COOKIE)] = None,
-    status: Annotated[str | None, Query()] = None,
-    offset: Annotated[int, Query(ge=0)] = 0,
+    status: StatusText = None,
+    offset: Offset = 0,
 ) -> Response:
     active = _current(request, session, token)
     if active is None:
