@@ -1,4 +1,5 @@
-"""The case domain: create (store, then enqueue), read, list, cancel, re-enqueue stale."""
+"""The case domain: create (store; the dispatcher sends it), read, list, cancel,
+re-enqueue stale."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from sqlalchemy import func, or_, select, update
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
-from app import result_store
+from app import dispatcher, result_store
 from app.db import rows_changed
 from app.models import Case, utcnow
 from app.queue import Enqueuer, plan_task_ids
@@ -128,7 +129,8 @@ def create_case(
     spec: CaseSpec,
     idempotency_key: str | None,
 ) -> Created:
-    """Store the case (committed), then enqueue it."""
+    """Store the case (committed) and wake the dispatcher, which sends it to the broker
+    (:mod:`app.dispatcher`): the request never waits on the broker."""
     digest = request_hash(spec)
     if idempotency_key is not None:
         existing = _find_by_key(session, tenant_id, idempotency_key)
@@ -151,7 +153,7 @@ def create_case(
         if existing is None:
             raise
         return _replay(existing, digest)
-    enqueue(session, enqueuer, case)
+    dispatcher.wake_all()
     return Created(case, replayed=False)
 
 

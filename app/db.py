@@ -3,6 +3,7 @@ so the API and worker processes can share the file."""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from functools import lru_cache
@@ -10,6 +11,9 @@ from typing import Any, cast
 
 from sqlalchemy import CursorResult, Engine, Result, create_engine, event
 from sqlalchemy.orm import Session, sessionmaker
+
+DATABASE_TIMEOUT_S = 5
+"""Default of ``COROFLOW_DATABASE_TIMEOUT_S`` (``Settings.database_timeout_s``)."""
 
 
 def make_engine(url: str) -> Engine:
@@ -26,7 +30,20 @@ def make_engine(url: str) -> Engine:
             cur.close()
 
         return engine
-    return create_engine(url, pool_pre_ping=True)
+    # Bounded waits when the database is unreachable (docs/reliability.md): a short
+    # connect timeout, TCP keepalives (a silent peer is noticed), a short pool wait and
+    # pre-ping (a connection the outage broke is replaced, not handed out).
+    timeout_s = int(os.environ.get("COROFLOW_DATABASE_TIMEOUT_S", DATABASE_TIMEOUT_S))
+    connect_args: dict[str, Any] = {}
+    if url.startswith("postgresql"):
+        connect_args = {
+            "connect_timeout": timeout_s,
+            "keepalives": 1,
+            "keepalives_idle": 5,
+            "keepalives_interval": 2,
+            "keepalives_count": 2,
+        }
+    return create_engine(url, pool_pre_ping=True, pool_timeout=timeout_s, connect_args=connect_args)
 
 
 @lru_cache(maxsize=8)

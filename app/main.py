@@ -10,9 +10,11 @@ from fastapi.openapi.utils import get_openapi
 from app.api import cases, health
 from app.dashboard import router as dashboard_router
 from app.db import session_factory
+from app.dispatcher import dispatcher_lifespan
 from app.docs_ui import install_docs
 from app.limits import BodyLimit
 from app.logging_setup import LogContextMiddleware, setup_logging
+from app.outage import install_outage_handler
 from app.problems import install_problem_handlers, problem_media_types
 from app.queue import CeleryEnqueuer, Enqueuer
 from app.security import SecurityHeaders
@@ -53,6 +55,7 @@ def create_app(
         description=DESCRIPTION,
         docs_url=None,
         redoc_url=None,
+        lifespan=dispatcher_lifespan,
         openapi_url="/openapi.json" if settings.openapi_docs else None,
         openapi_tags=[
             {"name": "cases", "description": "Submit cases and read their results."},
@@ -64,6 +67,7 @@ def create_app(
     app.state.enqueuer = enqueuer or CeleryEnqueuer(settings)
     app.state.case_checker = case_checker or _solver_check
     install_problem_handlers(app)
+    install_outage_handler(app)  # database unreachable: 503 + Retry-After, never a 500
     # inner to outer: the control-character guard, the body cap, the security
     # headers; all run before routing, the key check and body parsing
     app.add_middleware(RequestGuard)

@@ -9,12 +9,14 @@ reads its inputs from and writes its outputs to the database.
 from __future__ import annotations
 
 import logging
+import threading
 import uuid
 from collections.abc import Sequence
 from typing import Protocol
 
 from celery import Celery, Signature, chain, chord, group
 
+from app import broker_inspect
 from app.settings import Settings
 from solver.vocabulary import Fidelity, Stage, axisym_stage, axisym_stage_rheology
 
@@ -24,6 +26,11 @@ TASK_ONED = "coroflow.oned"
 TASK_AXISYM = "coroflow.axisym"
 TASK_FINALIZE = "coroflow.finalize"
 TASK_REQUEUE = "coroflow.requeue_stale"
+TASK_REAP = "coroflow.reap"
+
+CONTROL_TASKS = (TASK_FINALIZE, TASK_REQUEUE, TASK_REAP)
+"""Sent to ``Settings.control_queue``: a case's last step, the sweep and the reaper
+never wait behind other cases' first steps (every worker consumes that queue too)."""
 
 
 def build_celery(settings: Settings, include: list[str] | None = None) -> Celery:
@@ -50,13 +57,30 @@ def build_celery(settings: Settings, include: list[str] | None = None) -> Celery
         worker_send_task_events=False,
         worker_concurrency=settings.worker_concurrency,
         timezone="UTC",
+        # every broker call is bounded (docs/reliability.md): connect, then at most one
+        # quick retry of a publish; the API never publishes in a request anyway
+        broker_connection_timeout=settings.broker_timeout_s,
+        task_publish_retry=True,
+        task_publish_retry_policy={
+            "max_retries": 1,
+            "interval_start": 0.0,
+            "interval_step": 0.5,
+            "interval_max": 0.5,
+        },
+        task_routes={name: {"queue": settings.control_queue} for name in CONTROL_TASKS},
+        redis_socket_timeout=settings.broker_timeout_s,
+        redis_socket_connect_timeout=settings.broker_timeout_s,
+        redis_retry_on_timeout=False,
     )
     if not settings.broker_url.startswith("sqla+"):
         # Redis: a message unacknowledged for this long is redelivered, so it must
         # exceed the hard time limit (else a long case would run twice). kombu's
         # SQLAlchemy transport passes these options to create_engine: none there.
         celery.conf.broker_transport_options = {
-            "visibility_timeout": settings.effective_visibility_timeout_s
+            "visibility_timeout": settings.effective_visibility_timeout_s,
+            "socket_timeout": settings.broker_timeout_s,
+            "socket_connect_timeout": settings.broker_timeout_s,
+            "health_check_interval": 10,
         }
         celery.conf.result_backend_transport_options = {
             "visibility_timeout": settings.effective_visibility_timeout_s
@@ -79,14 +103,22 @@ def plan_task_ids(fidelity: str, rheologies: Sequence[str]) -> dict[str, str]:
     return plan
 
 
-def case_canvas(celery: Celery, case_id: str, plan: dict[str, str]) -> Signature:
-    """``chain(oned, chord(group(axisym per rheology), finalize))`` or ``chain(oned, finalize)``."""
+def case_canvas(
+    celery: Celery,
+    case_id: str,
+    plan: dict[str, str],
+    queue: str | None = None,
+    control_queue: str | None = None,
+) -> Signature:
+    """``chain(oned, chord(group(axisym per rheology), finalize))`` or ``chain(oned, finalize)``;
+    finalize goes to ``control_queue``, the stages to ``queue`` (default: the app's)."""
 
-    def sig(name: str, task_id: str, *args: str) -> Signature:
-        return celery.signature(name, args=(case_id, *args), immutable=True).set(task_id=task_id)
+    def sig(name: str, task_id: str, *args: str, to: str | None = queue) -> Signature:
+        s = celery.signature(name, args=(case_id, *args), immutable=True).set(task_id=task_id)
+        return s.set(queue=to) if to else s
 
     oned = sig(TASK_ONED, plan[Stage.ONED])
-    finalize = sig(TASK_FINALIZE, plan[Stage.FINALIZE])
+    finalize = sig(TASK_FINALIZE, plan[Stage.FINALIZE], to=control_queue)
     heads = [
         sig(TASK_AXISYM, task_id, rheology)
         for stage, task_id in plan.items()
@@ -109,18 +141,26 @@ class CeleryEnqueuer:
     """Sends case canvases to the broker named by the settings."""
 
     def __init__(self, settings: Settings, celery: Celery | None = None) -> None:
+        self.settings = settings
         self.celery = celery or build_celery(settings)
 
     def enqueue(self, case_id: str, plan: dict[str, str]) -> None:
-        case_canvas(self.celery, case_id, plan).apply_async()
+        case_canvas(
+            self.celery, case_id, plan, self.settings.queue, self.settings.control_queue
+        ).apply_async()
 
     def revoke(self, task_ids: list[str]) -> None:
-        """Best effort: the tasks also check for cancellation themselves."""
-        try:
-            self.celery.control.revoke(task_ids)
-        except Exception as exc:  # transports without broadcast (embedded) cannot revoke
-            log.info("revoke not delivered (%s); tasks will see the cancelled status", exc)
+        """Best effort, in the background (a request never waits on the broker): the
+        tasks also check for cancellation themselves."""
+
+        def send() -> None:
+            try:
+                self.celery.control.revoke(task_ids)
+            except Exception as exc:  # transports without broadcast (embedded) cannot revoke
+                log.info("revoke not delivered (%s); tasks will see the cancelled status", exc)
+
+        threading.Thread(target=send, name="coroflow-revoke", daemon=True).start()
 
     def ping(self) -> None:
-        with self.celery.connection_for_write() as conn:
-            conn.ensure_connection(max_retries=1, timeout=3)
+        """Raise unless the broker answers within ``broker_timeout_s``."""
+        broker_inspect.ping(self.settings)

@@ -98,6 +98,64 @@ class Settings(BaseSettings):
         default=True, description="Serve /docs, /redoc and /openapi.json (false: 404)."
     )
     log_level: str = Field(default="info", description="Log level of API and worker.")
+
+    # --- reliability (issue 10): leases, reaper, dispatcher, broker and database
+    # timeouts, worker registry, supervision (docs/reliability.md) ---
+    lease_s: float = Field(
+        default=60.0,
+        ge=2.0,
+        description=(
+            "Lease of a running case, s: its worker renews it every lease/3 while a stage "
+            "runs; past it the reaper resumes the case (or fails it after max_attempts)."
+        ),
+    )
+    max_attempts: int = Field(
+        default=3, ge=1, description="Worker losses of one case before it is failed."
+    )
+    reaper_interval_s: float = Field(
+        default=15.0,
+        ge=0.5,
+        description="Period of the reaper (expired leases, messages the broker lost), s.",
+    )
+    lost_message_after_s: float = Field(
+        default=20.0,
+        ge=1.0,
+        description=(
+            "A queued case sent this long ago whose message the broker no longer holds is "
+            "sent again by the reaper, s."
+        ),
+    )
+    dispatch_interval_s: float = Field(
+        default=5.0, ge=0.1, description="Period of the API's dispatcher scan, s."
+    )
+    broker_timeout_s: float = Field(
+        default=2.0,
+        gt=0.0,
+        description="Socket and connect timeout of every broker call (publish, ping), s.",
+    )
+    database_timeout_s: int = Field(
+        default=5, ge=1, description="Connect timeout (and pool wait) of the database, s."
+    )
+    worker_heartbeat_s: float = Field(
+        default=10.0, ge=0.2, description="Period of a worker's row in `workers`, s."
+    )
+    worker_stale_s: float = Field(
+        default=30.0,
+        ge=1.0,
+        description="A worker row older than this is dead (`/readyz` needs a live one), s.",
+    )
+    readyz_requires_worker: bool = Field(
+        default=True, description="`/readyz` says 503 when no worker is alive."
+    )
+    supervisor_restart_delay_s: float = Field(
+        default=1.0, ge=0.0, description="`coroflow serve`: pause before restarting a child, s."
+    )
+
+    @property
+    def control_queue(self) -> str:
+        """Queue of finalize, the sweep and the reaper; every worker consumes it too."""
+        return f"{self.queue}.control"
+
     # --- dashboard sessions and logs (docs/security-dashboard.md) ---
     log_format: Literal["json", "text"] = Field(
         default="json", description="Log lines of API and worker: JSON lines or plain text."

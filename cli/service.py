@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import os
 import signal
-import subprocess
 import sys
 
 import click
@@ -21,7 +20,7 @@ import click
     "with_worker",
     default=True,
     show_default=True,
-    help="Also start an embedded Celery worker (with the beat sweep).",
+    help="Also start and supervise a Celery worker and beat (restarted if they die).",
 )
 @click.option(
     "--migrate/--no-migrate",
@@ -32,7 +31,8 @@ import click
 def serve(
     host: str | None, port: int | None, with_worker: bool, run_migrations: bool | None
 ) -> None:
-    """Start the API and dashboard (and by default a worker), migrating the database first."""
+    """Start the API and dashboard (and by default a supervised worker and beat),
+    migrating the database first; SIGTERM or Ctrl-C stops them all."""
     import uvicorn
 
     from app.migrate import upgrade
@@ -40,30 +40,59 @@ def serve(
 
     settings = get_settings()
     settings.ensure_local_dirs()
+    # SIGTERM and SIGINT end uvicorn gracefully (its own handlers while it runs), then
+    # come back here instead of killing serve, so that the children are stopped too
+    stop_requested: list[int] = []
+
+    def _requested(sig: int, _frame: object) -> None:
+        stop_requested.append(sig)
+
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, _requested)
     if run_migrations if run_migrations is not None else settings.run_migrations_on_start:
         upgrade(settings.database_url)
-    child = None
+    supervisor = None
     if with_worker:
-        child = subprocess.Popen([sys.executable, "-m", "cli", "worker", "--beat"])
+        from cli.supervisor import Child, Supervisor
+
+        beat_file = os.path.join("var", "celerybeat-schedule")
+        os.makedirs("var", exist_ok=True)
+        supervisor = Supervisor(
+            [
+                Child("worker", [sys.executable, "-m", "cli", "worker"]),
+                Child(
+                    "beat",
+                    [
+                        sys.executable,
+                        "-m",
+                        "celery",
+                        "-A",
+                        "worker.celery_app:celery",
+                        "beat",
+                        f"--schedule={beat_file}",
+                        f"--loglevel={settings.log_level.upper()}",
+                    ],
+                ),
+            ],
+            restart_delay_s=settings.supervisor_restart_delay_s,
+        )
+        supervisor.start()
     try:
         click.echo(
             f"coroflow API on http://{host or settings.host}:{port or settings.port} "
             f"(dashboard /dashboard, docs /docs)"
         )
-        uvicorn.run(
-            "app.main:create_app",
-            factory=True,
-            host=host or settings.host,
-            port=port or settings.port,
-            log_level=settings.log_level,
-        )
+        if not stop_requested:
+            uvicorn.run(
+                "app.main:create_app",
+                factory=True,
+                host=host or settings.host,
+                port=port or settings.port,
+                log_level=settings.log_level,
+            )
     finally:
-        if child is not None:
-            child.send_signal(signal.SIGTERM)
-            try:
-                child.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                child.kill()
+        if supervisor is not None:
+            supervisor.stop()
 
 
 @click.command(context_settings={"ignore_unknown_options": True})
@@ -86,7 +115,7 @@ def worker(beat: bool, concurrency: int | None, celery_args: tuple[str, ...]) ->
 
     argv = [
         "worker",
-        f"--queues={settings.queue}",
+        f"--queues={settings.queue},{settings.control_queue}",
         f"--concurrency={concurrency or settings.worker_concurrency}",
         f"--loglevel={settings.log_level.upper()}",
     ]
@@ -112,17 +141,24 @@ def migrate(revision: str) -> None:
 
 @click.command()
 def requeue() -> None:
-    """Enqueue again the cases stuck in 'queued' (the worker also does this at start-up
-    and, with --beat, every COROFLOW_REQUEUE_INTERVAL_S)."""
+    """Enqueue again the cases stuck in 'queued', and resume (or fail) the running cases
+    whose lease expired (the worker also does both at start-up, and beat periodically)."""
     from app.cases import requeue_stale
     from app.db import session_scope
     from app.queue import CeleryEnqueuer
     from app.settings import get_settings
+    from worker.reaper import reap
 
     settings = get_settings()
+    enqueuer = CeleryEnqueuer(settings)
     with session_scope(settings.database_url) as session:
-        n = requeue_stale(session, CeleryEnqueuer(settings), older_than_s=settings.requeue_after_s)
+        n = requeue_stale(session, enqueuer, older_than_s=settings.requeue_after_s)
+    reaped = reap(settings, enqueuer)
     click.echo(f"re-enqueued {n} case(s)")
+    click.echo(
+        f"reaper: {len(reaped.resumed)} resumed, {len(reaped.failed)} failed, "
+        f"{len(reaped.resent)} re-sent (message lost)"
+    )
 
 
 @click.group()

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from datetime import timedelta
+from typing import Protocol
 
-from sqlalchemy import select, update
+from sqlalchemy import func, select, update
 
 from app.db import rows_changed, session_scope
 from app.models import Case, CaseStage, utcnow
@@ -16,6 +18,12 @@ from solver.vocabulary import TERMINAL_STATUSES, CaseState, Stage, axisym_stage_
 
 class CaseGone(Exception):
     """The case was cancelled (or otherwise left 'running') while a stage ran."""
+
+
+class Lease(Protocol):
+    """What the progress callback needs of :class:`worker.lease.LeaseKeeper`."""
+
+    def is_lost(self) -> bool: ...
 
 
 def stage_weights(plan: dict[str, str]) -> dict[str, float]:
@@ -38,9 +46,17 @@ class Claim:
     outputs: dict[str, dict] = field(default_factory=dict)
 
 
-def claim(db_url: str, case_id: str, task_id: str | None, stage: str) -> Claim | None:
-    """Mark the case running (if queued) and the stage started; None if the task must
-    not run (no such case, terminal status, or superseded by a re-enqueue)."""
+def claim(
+    db_url: str,
+    case_id: str,
+    task_id: str | None,
+    stage: str,
+    lease_s: float | None = None,
+    owner: str | None = None,
+) -> Claim | None:
+    """Mark the case running (if queued) and the stage started, taking the case's lease
+    (``lease_s`` from now, :mod:`worker.lease`); None if the task must not run (no such
+    case, terminal status, or superseded by a re-enqueue)."""
     with session_scope(db_url) as s:
         case = s.get(Case, case_id)
         if case is None or case.status in TERMINAL_STATUSES:
@@ -50,9 +66,12 @@ def claim(db_url: str, case_id: str, task_id: str | None, stage: str) -> Claim |
         s.execute(
             update(Case)
             .where(Case.id == case_id, Case.status == CaseState.QUEUED)
-            .values(status=CaseState.RUNNING, started_at=utcnow())
+            .values(status=CaseState.RUNNING, started_at=func.coalesce(Case.started_at, utcnow()))
         )
-        s.execute(update(Case).where(Case.id == case_id).values(stage=stage, updated_at=utcnow()))
+        values: dict = {"stage": stage, "updated_at": utcnow()}
+        if lease_s is not None:
+            values.update(lease_owner=owner, lease_expires_at=utcnow() + timedelta(seconds=lease_s))
+        s.execute(update(Case).where(Case.id == case_id).values(**values))
         rows = {r.name: r for r in s.scalars(select(CaseStage).where(CaseStage.case_id == case_id))}
         row = rows.get(stage)
         if row is None:
@@ -82,10 +101,13 @@ class ProgressWriter:
         self.db_url, self.case_id, self.stage = db_url, case_id, stage
         self.weights = stage_weights(plan)
         self.min_interval_s = min_interval_s
+        self.lease: Lease | None = None
         self._last = 0.0
         self._high = 0.0
 
     def __call__(self, _name: str, percent: float) -> None:
+        if self.lease is not None and self.lease.is_lost():
+            raise CaseGone(self.case_id)  # superseded: another task runs the case now
         now = time.monotonic()
         if now - self._last < self.min_interval_s and percent < 100.0:
             return
@@ -118,6 +140,22 @@ class ProgressWriter:
             )
             if rows_changed(moved) == 0:
                 raise CaseGone(self.case_id)
+
+
+def ready_to_finalize(db_url: str, case_id: str) -> bool:
+    """The case is running and every stage of its plan but finalize has its output."""
+    with session_scope(db_url) as s:
+        case = s.get(Case, case_id)
+        if case is None or case.status != CaseState.RUNNING:
+            return False
+        done = set(
+            s.scalars(
+                select(CaseStage.name).where(
+                    CaseStage.case_id == case_id, CaseStage.output.is_not(None)
+                )
+            )
+        )
+        return all(n in done for n in (case.task_ids or {}) if n != Stage.FINALIZE)
 
 
 def save_checkpoint(db_url: str, case_id: str, name: str, output: dict) -> None:
@@ -166,6 +204,8 @@ def store_result(db_url: str, case_id: str, result: CaseResult) -> bool:
                 progress=100.0,
                 finished_at=utcnow(),
                 updated_at=utcnow(),
+                lease_owner=None,
+                lease_expires_at=None,
                 statistics=result.statistics,
                 warnings=result.warnings,
                 solver_version=result.solver_version,

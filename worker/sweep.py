@@ -1,6 +1,8 @@
 """The stale-case sweep: cases still queued whose message the broker never got (or
 lost) are sent again (:func:`app.cases.requeue_stale`). Run at worker start-up, by
-beat, and by ``coroflow requeue``."""
+beat, and by ``coroflow requeue``; the reaper (:mod:`worker.reaper`) does the same
+within a minute for a message the broker demonstrably lost, and resumes running cases
+whose lease expired."""
 
 from __future__ import annotations
 

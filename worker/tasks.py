@@ -30,7 +30,7 @@ from redis.exceptions import TimeoutError as RedisTimeoutError
 from sqlalchemy.exc import DBAPIError, OperationalError
 
 import solver.pipeline as pipeline
-from app.queue import TASK_AXISYM, TASK_FINALIZE, TASK_ONED, TASK_REQUEUE
+from app.queue import TASK_AXISYM, TASK_FINALIZE, TASK_ONED, TASK_REAP, TASK_REQUEUE
 from solver.pipeline import CaseFailed, CaseInputError
 from solver.pipeline.axisym_stage import COUPLING_SHARE, LESION_SHARE
 from solver.pipeline.stages import Progress, progress_span
@@ -43,7 +43,7 @@ from solver.vocabulary import (
     axisym_stage_rheology,
     per_rheology,
 )
-from worker import store
+from worker import lease, reaper, store
 from worker.celery_app import celery, settings
 from worker.logging_signals import stage_log_context
 from worker.sweep import sweep
@@ -109,12 +109,15 @@ def _run_stage(
 ) -> str:
     """Claim, compute, store; returns what happened (for logs and the result backend)."""
     db = settings.database_url
-    claim = store.claim(db, case_id, task.request.id, stage)
+    claim = store.claim(db, case_id, task.request.id, stage, settings.lease_s, lease.owner_id())
     if claim is None:
         return "skipped"
     if claim.stage_output is not None:
+        lease.between_stages(db, case_id, settings.lease_s)
         return "already done"
     progress = store.ProgressWriter(db, case_id, stage, claim.plan)
+    keeper = lease.LeaseKeeper(db, case_id, task.request.id, settings.lease_s).start()
+    progress.lease = keeper
     try:
         output = compute(claim, progress)
         if output is not None:
@@ -141,6 +144,9 @@ def _run_stage(
         log.warning("case %s failed: %s", case_id, reason)
         store.mark_failed(db, case_id, reason)
         return "failed"
+    finally:
+        keeper.stop()
+    lease.between_stages(db, case_id, settings.lease_s)
     return "done"
 
 
@@ -153,7 +159,7 @@ def oned(self: Task, case_id: str) -> str:
         pipeline.check_case(spec)
         return pipeline.run_oned_stage(spec, progress).to_dict()
 
-    return _run_stage(self, case_id, Stage.ONED, compute)
+    return _then_finalize(self, case_id, _run_stage(self, case_id, Stage.ONED, compute))
 
 
 @celery.task(name=TASK_AXISYM, bind=True, base=CaseTask)
@@ -189,13 +195,23 @@ def axisym(self: Task, case_id: str, rheology: str) -> str:
             spec, oned_stage, model, lesion, two_way, progress
         ).to_dict()
 
-    return _run_stage(self, case_id, stage, compute)
+    return _then_finalize(self, case_id, _run_stage(self, case_id, stage, compute))
 
 
-@celery.task(name=TASK_FINALIZE, bind=True, base=CaseTask)
-def finalize(self: Task, case_id: str) -> str:
-    """Indices and waveforms from the stored stage outputs -> results tables."""
+def _then_finalize(task: Task, case_id: str, outcome: str) -> str:
+    """Priority of a case's last step: the task that stores the case's last stage runs
+    finalize itself, at once, instead of queueing it behind other cases' first stages.
+    The canvas's finalize message (control queue) then finds the case finished; it
+    remains the backstop, and so does the lease (:mod:`worker.reaper`)."""
+    if outcome not in ("done", "already done"):
+        return outcome
+    if not store.ready_to_finalize(settings.database_url, case_id):
+        return outcome
+    _run_stage(task, case_id, Stage.FINALIZE, _finalize_compute(case_id))
+    return outcome
 
+
+def _finalize_compute(case_id: str) -> Callable[[store.Claim, Progress], dict | None]:
     def compute(claim: store.Claim, progress: Progress) -> None:
         spec = CaseSpec.model_validate(claim.inputs)
         missing = [s for s in claim.plan if s != Stage.FINALIZE and s not in claim.outputs]
@@ -211,10 +227,28 @@ def finalize(self: Task, case_id: str) -> str:
         store.store_result(settings.database_url, case_id, result)
         return None
 
-    return _run_stage(self, case_id, Stage.FINALIZE, compute)
+    return compute
+
+
+@celery.task(name=TASK_FINALIZE, bind=True, base=CaseTask)
+def finalize(self: Task, case_id: str) -> str:
+    """Indices and waveforms from the stored stage outputs -> results tables (usually
+    already done inline by the task of the last stage, :func:`_then_finalize`)."""
+    return _run_stage(self, case_id, Stage.FINALIZE, _finalize_compute(case_id))
 
 
 @celery.task(name=TASK_REQUEUE, autoretry_for=TRANSIENT, max_retries=3, retry_backoff=True)
 def requeue_stale_cases() -> int:
     """Periodic (beat) sweep: nothing accepted is lost if an enqueue failed."""
     return sweep(settings, celery)
+
+
+@celery.task(name=TASK_REAP)
+def reap_lost_cases() -> dict[str, list[str]]:
+    """Periodic (beat) reaper: resume or fail cases whose lease expired, resend queued
+    cases whose message the broker lost (:mod:`worker.reaper`). Not retried: the next
+    beat runs it again."""
+    from app.queue import CeleryEnqueuer
+
+    report = reaper.reap(settings, CeleryEnqueuer(settings, celery))
+    return {k: v for k, v in vars(report).items() if v}

@@ -4,6 +4,7 @@ enqueues; the real broker and worker are exercised in tests/integration)."""
 
 from __future__ import annotations
 
+import time
 import uuid
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -32,6 +33,14 @@ class RecordingEnqueuer:
             raise ConnectionError("broker unreachable (test)")
         self.sent.append((case_id, dict(plan)))
 
+    def wait_sent(self, n: int, timeout_s: float = 10.0) -> list[tuple[str, dict]]:
+        """The app's dispatcher sends in its own thread, right after the commit."""
+        deadline = time.monotonic() + timeout_s
+        while len(self.sent) < n:
+            assert time.monotonic() < deadline, f"{len(self.sent)} of {n} sent in {timeout_s} s"
+            time.sleep(0.01)
+        return self.sent
+
     def revoke(self, task_ids: list[str]) -> None:
         self.revoked.append(list(task_ids))
 
@@ -47,6 +56,7 @@ def settings(tmp_path_factory) -> Settings:
         database_url=f"sqlite:///{root}/api.sqlite",
         broker_url="memory://",
         result_backend="cache+memory://",
+        dispatch_interval_s=3600,  # the dispatcher sends on a commit's wake-up only
     )
     upgrade(s.database_url)
     return s

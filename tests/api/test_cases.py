@@ -10,7 +10,7 @@ from sqlalchemy import select
 
 from app.cases import requeue_stale
 from app.db import session_scope
-from app.models import Case, WaveformRow
+from app.models import Case, WaveformRow, WorkerRow
 from tests.api.helpers import complete_case, example_case
 
 
@@ -36,9 +36,10 @@ def test_submit_answers_202_with_location_and_the_case_is_stored_before_it_is_qu
     assert r.headers["location"] == f"/v1/cases/{body['id']}"
     assert body["status"] == "queued" and body["progress_percent"] == 0.0
     assert body["rheology"] == ["newtonian"] and body["fidelity"] == "1d+2d"
+    # the dispatcher sends it after the commit, outside the request
+    case_id, plan = enqueuer.wait_sent(1)[0]
     assert seen_in_db == [True]
     # only the case id (and the planned task ids) cross to the broker
-    case_id, plan = enqueuer.sent[0]
     assert case_id == body["id"]
     assert set(plan) == {"oned", "axisym:newtonian", "finalize"}
     got = client.get(r.headers["location"], headers=auth)
@@ -49,6 +50,7 @@ def test_fan_out_plan_has_one_2d_task_per_rheology_and_none_for_1d(client, auth,
     rheo = [{"model": "newtonian"}, {"model": "casson"}, {"model": "carreau_yasuda"}]
     submit(client, auth, example_case(rheology=rheo))
     submit(client, auth, example_case(fidelity="1d"))
+    enqueuer.wait_sent(2)
     plan_2d, plan_1d = enqueuer.sent[0][1], enqueuer.sent[1][1]
     assert sorted(k for k in plan_2d if k.startswith("axisym:")) == [
         "axisym:carreau_yasuda",
@@ -155,7 +157,7 @@ def test_unknown_case_is_a_404_problem(client, auth):
 def test_cancel_marks_cancelled_revokes_tasks_and_a_second_cancel_is_409(client, auth, enqueuer):
     r = submit(client, auth)
     case_id = r.json()["id"]
-    plan = enqueuer.sent[0][1]
+    plan = enqueuer.wait_sent(1)[0][1]
     c = client.post(f"/v1/cases/{case_id}/cancel", headers=auth)
     assert c.status_code == 200 and c.json()["status"] == "cancelled"
     assert sorted(enqueuer.revoked[0]) == sorted(plan.values())
@@ -230,11 +232,13 @@ def test_waveforms_are_stored_as_float32_and_served_as_json_and_csv(client, auth
     assert via_accept.text == as_csv.text
 
 
-def test_healthz_and_readyz(client, enqueuer):
+def test_healthz_and_readyz(client, enqueuer, settings):
     assert client.get("/healthz").json() == {"status": "ok", "checks": {}}
+    with session_scope(settings.database_url) as s:  # a live worker (worker/registry.py)
+        s.merge(WorkerRow(id="test:1", hostname="test", pid=1, queues=["coroflow"]))
     ready = client.get("/readyz")
     assert ready.status_code == 200
-    assert ready.json()["checks"] == {"database": "ok", "broker": "ok"}
+    assert ready.json()["checks"] == {"database": "ok", "broker": "ok", "worker": "ok"}
     enqueuer.down = True
     down = client.get("/readyz")
     assert down.status_code == 503

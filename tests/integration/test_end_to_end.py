@@ -168,9 +168,11 @@ def wait_for(stack: Stack, client: httpx.Client, case_id: str, timeout_s: float)
 
 
 def test_readyz_sees_real_database_and_broker(stack):
-    r = httpx.get(f"{stack.url}/readyz", timeout=10)
-    assert r.status_code == 200, r.text
-    assert r.json()["checks"] == {"database": "ok", "broker": "ok"}
+    deadline = time.monotonic() + 60  # and the worker, once it has registered
+    while (r := httpx.get(f"{stack.url}/readyz", timeout=10)).status_code != 200:
+        assert time.monotonic() < deadline, f"{r.text}\n{stack.tail()}"
+        time.sleep(0.5)
+    assert r.json()["checks"] == {"database": "ok", "broker": "ok", "worker": "ok"}
 
 
 def test_a_case_whose_enqueue_failed_is_run_after_the_sweep_and_cancel_stops_it(stack):

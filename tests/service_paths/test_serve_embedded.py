@@ -49,7 +49,9 @@ FAST_1D = {
 @pytest.fixture(scope="module")
 def svc(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("serve")
-    with serve(tmp, requeue_interval_s=str(SWEEP_INTERVAL_S)) as s:
+    # the healthy API's dispatcher scans only on a commit's wake-up here (else it would
+    # send the broken API's case before the beat sweep this module tests)
+    with serve(tmp, requeue_interval_s=str(SWEEP_INTERVAL_S), dispatch_interval_s="3600") as s:
         yield s
 
 
@@ -150,14 +152,6 @@ def broken_api(svc):
         api.wait(timeout=10)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "issue 10 (readyz must say 503 when the broker is unreachable): on kombu's "
-        "SQLAlchemy transport the broker ping opens no connection, so /readyz is 200 "
-        "while every enqueue fails"
-    ),
-)
 def test_readyz_is_503_when_the_embedded_broker_cannot_be_opened(broken_api):
     url, _ = broken_api
     assert httpx.get(f"{url}/readyz", timeout=10).status_code == 503
@@ -172,7 +166,10 @@ def test_the_beat_sweep_sends_a_case_whose_enqueue_failed(svc, broken_api):
     r = httpx.post(f"{url}/v1/cases", json=FAST_1D, headers={"X-API-Key": svc.key}, timeout=60)
     assert r.status_code == 202, r.text
     case_id = r.json()["id"]
-    assert f"enqueue of case {case_id} failed" in api_log.read_text()
+    deadline = time.monotonic() + 20  # the API's dispatcher tries to send it, and fails
+    while f"enqueue of case {case_id} failed" not in api_log.read_text():
+        assert time.monotonic() < deadline, api_log.read_text()
+        time.sleep(0.2)
 
     engine = sa.create_engine(svc.env["COROFLOW_DATABASE_URL"])
     try:
@@ -215,14 +212,6 @@ def stop_and_check(s, sig: signal.Signals) -> None:
     assert not left, f"{sig.name}: serve exited {s.proc.returncode}, left running {names}"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "issue 10 (supervision: serve stops its children): on SIGTERM uvicorn re-raises "
-        "the signal after its shutdown and the default action ends serve before its "
-        "finally block stops the worker; the worker, its pool and beat are left running"
-    ),
-)
 def test_sigterm_stops_serve_and_every_process_it_started(tmp_path):
     with serve(tmp_path) as s:
         stop_and_check(s, signal.SIGTERM)

@@ -11,6 +11,7 @@ from celery.contrib.testing.worker import start_worker
 
 from app.cases import create_case
 from app.db import session_scope
+from app.dispatcher import dispatch_pending
 from app.keys import create_key
 from app.migrate import upgrade
 from app.models import Case
@@ -55,7 +56,7 @@ def test_chain_chord_runs_over_the_embedded_transport(embedded):
         pool="solo",
         perform_ping_check=False,
         shutdown_timeout=30,
-        queues=[settings.queue],
+        queues=[settings.queue, settings.control_queue],  # finalize goes to the control queue
         loglevel="WARNING",
     ):
         with session_scope(settings.database_url) as s:
@@ -65,10 +66,11 @@ def test_chain_chord_runs_over_the_embedded_transport(embedded):
                 .session.execute(__import__("sqlalchemy").text("SELECT id FROM tenants"))
                 .scalar_one()
             )
+        enqueuer = CeleryEnqueuer(settings, celery)
         with session_scope(settings.database_url) as s:
-            case_id = create_case(
-                s, CeleryEnqueuer(settings, celery), tenant_id, spec, None
-            ).case.id
+            case_id = create_case(s, enqueuer, tenant_id, spec, None).case.id
+        with session_scope(settings.database_url) as s:  # what the API's dispatcher does
+            assert dispatch_pending(s, enqueuer) == (1, 0)
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline:
             with session_scope(settings.database_url) as s:

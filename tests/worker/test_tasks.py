@@ -150,9 +150,10 @@ def test_the_canvas_stages_run_in_order_and_store_the_result(db, fake):
     assert run(tasks.oned, "oned", case_id, plan) == "done"
     assert case_row(db, case_id).progress == pytest.approx(30.0)  # oned weighs 30 %
     assert run(tasks.axisym, "axisym:newtonian", case_id, plan, "newtonian") == "done"
+    # the task that stores the last stage finalizes the case itself (priority of the
+    # last step); the canvas's finalize message then finds it finished
     assert run(tasks.axisym, "axisym:casson", case_id, plan, "casson") == "done"
-    assert case_row(db, case_id).progress == pytest.approx(95.0)
-    assert run(tasks.finalize, "finalize", case_id, plan) == "done"
+    assert run(tasks.finalize, "finalize", case_id, plan) == "skipped"
     case = case_row(db, case_id)
     assert (case.status, case.stage, case.progress) == ("succeeded", "done", 100.0)
     with session_scope(db) as s:
@@ -180,13 +181,15 @@ def test_a_redelivered_2d_task_resumes_after_its_last_checkpoint(db, fake):
     fake.fail_two_way = [CaseGone(case_id)]  # the worker stops in the two-way re-run
     assert run(tasks.axisym, "axisym:newtonian", case_id, plan, "newtonian") == "cancelled"
     assert fake.calls == {"oned": 1, "lesion:newtonian": 1, "coupling:newtonian": 1}
-    # redelivered: the lesion stage is read back, the re-run and the 2D cycle run once more
+    # redelivered: the lesion stage is read back, the re-run and the 2D cycle run once
+    # more, and the case is finalized
     assert run(tasks.axisym, "axisym:newtonian", case_id, plan, "newtonian") == "done"
     assert fake.calls == {
         "oned": 1,
         "lesion:newtonian": 1,
         "coupling:newtonian": 2,
         "newtonian": 1,
+        "assemble": 1,
     }
 
 
@@ -224,7 +227,7 @@ def test_transient_database_errors_are_retried(db, fake):
     fake.fail_oned = [transient, transient]
     assert run(tasks.oned, "oned", case_id, plan) == "done"
     assert fake.calls["oned"] == 3
-    assert case_row(db, case_id).status == "running"
+    assert case_row(db, case_id).status == "succeeded"  # finalized by the oned task
 
 
 def test_retries_that_run_out_fail_the_case(db, fake):
@@ -246,7 +249,7 @@ def test_a_superseded_task_does_nothing(db, fake):
 
 
 def test_a_redelivered_stage_is_not_recomputed(db, fake):
-    case_id, plan = new_case(db, "1d", ("newtonian",))
+    case_id, plan = new_case(db, "1d+2d", ("newtonian",))
     assert run(tasks.oned, "oned", case_id, plan) == "done"
     assert run(tasks.oned, "oned", case_id, plan) == "already done"
     assert fake.calls["oned"] == 1
