@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from solver.axisym.assembly import FlowState
 from solver.axisym.linsolve import ReusedFactorization, factorize
 from solver.axisym.problem import Problem
+from solver.stop import StopFlag
 
 Array = NDArray[np.float64]
 log = logging.getLogger(__name__)
@@ -145,6 +146,7 @@ def newton(
     picard_until: float = 0.0,
     mass_coef: float = 0.0,
     linear: ReusedFactorization | None = None,
+    stop: StopFlag | None = None,
 ) -> tuple[Array, NewtonReport]:
     """Newton iteration from U0 (whose Dirichlet values are the boundary data).
 
@@ -153,6 +155,7 @@ def newton(
     update predicted for the next step from the observed quadratic rate, is
     below ``tol``. ``linear``: an object with ``solve(A, b, x0)`` (e.g. the
     factorization-reusing solver of the transient loop) instead of a fresh LU.
+    ``stop``: checked before every iteration (raises :class:`~solver.stop.Stopped`).
     """
     d = prob.disc
     nv = 2 * d.n2
@@ -163,6 +166,8 @@ def newton(
     upd = np.inf
     prev = np.inf
     for it in range(1, max_it + 1):
+        if stop is not None:
+            stop.check()
         data = _jacobian(prob, ev, model, rho, use_picard)
         if linear is not None:
             dU = -linear.solve(d.matrix(data), ev.R, rtol=INNER_RTOL)

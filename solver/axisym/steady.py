@@ -30,6 +30,7 @@ from solver.axisym.postprocess import (
 from solver.axisym.problem import Problem, get_problem
 from solver.axisym.results import SteadyResult
 from solver.axisym.settings import AxisymSettings
+from solver.stop import StopFlag
 
 Array = NDArray[np.float64]
 
@@ -47,8 +48,10 @@ def steady_state(
     settings: AxisymSettings,
     p_out: float,
     U_guess: Array | None = None,
+    stop: StopFlag | None = None,
 ) -> tuple[Array, int, int]:
-    """Converged unknown vector, Newton iterations, continuation steps."""
+    """Converged unknown vector, Newton iterations, continuation steps. ``stop``:
+    checked at every continuation step and Newton iteration."""
     d = prob.disc
     rho = settings.density_kg_m3
     F = p_out * d.outlet_load
@@ -71,6 +74,7 @@ def steady_state(
             settings.newton_tolerance,
             settings.max_newton_iterations,
             settings.linear_solver,
+            stop=stop,
         )
         total_its += rep.iterations
         if rep.converged:
@@ -85,6 +89,8 @@ def steady_state(
     step = 1.0
     last = ""
     while s_done < 1.0:
+        if stop is not None:
+            stop.check()
         s_try = min(1.0, s_done + step)
         if s_done > 0:
             guess = U_done * (s_try / s_done)
@@ -101,6 +107,7 @@ def steady_state(
             settings.newton_tolerance,
             settings.max_newton_iterations,
             settings.linear_solver,
+            stop=stop,
         )
         total_its += rep.iterations
         steps += 1
@@ -137,17 +144,20 @@ def solve_steady(
     flow_m3_s: float,
     model: ViscosityModel,
     settings: AxisymSettings | None = None,
+    stop: StopFlag | None = None,
 ) -> SteadyResult:
     """Steady axisymmetric flow for inlet flow Q, m^3/s (parabolic inlet profile),
     and outlet pressure ``settings.outlet_pressure_pa``; raises
-    :class:`SolverDivergedError` with a reason when Newton fails."""
+    :class:`SolverDivergedError` with a reason when Newton fails, and
+    :class:`~solver.stop.Stopped` when ``stop`` is set (checked at every Newton
+    iteration)."""
     settings = settings or AxisymSettings()
     if not np.isfinite(flow_m3_s) or flow_m3_s < 0.0:
         raise ValueError("flow_m3_s must be a finite, non-negative flow rate (m^3/s)")
     t0 = time.perf_counter()
     prob = get_problem(geom, settings.mesh_level, settings.mesh_parameters)
     p_out = settings.outlet_pressure_pa
-    U, its, steps = steady_state(prob, flow_m3_s, model, settings, p_out)
+    U, its, steps = steady_state(prob, flow_m3_s, model, settings, p_out, stop=stop)
     d = prob.disc
     xs = section_positions(geom, settings.axis_samples)
     sec = build_sections(prob, xs)

@@ -44,6 +44,7 @@ from solver.axisym.problem import get_problem
 from solver.axisym.results import TransientResult
 from solver.axisym.settings import AxisymSettings
 from solver.axisym.steady import steady_state
+from solver.stop import StopFlag
 
 Array = NDArray[np.float64]
 log = logging.getLogger(__name__)
@@ -70,6 +71,7 @@ def solve_transient(
     settings: AxisymSettings | None = None,
     cycles: int = 1,
     progress: Callable[[float], None] | None = None,
+    stop: StopFlag | None = None,
 ) -> TransientResult:
     """Run ``cycles`` periods of the periodic inputs (one period sampled at t_s);
     report the last.
@@ -80,6 +82,8 @@ def solve_transient(
         p_out_pa: outlet pressure at t_s, Pa.
         model: viscosity model (``viscosity``/``dviscosity`` of the shear rate).
         progress: optional callable(fraction in [0, 1]).
+        stop: checked at every time step and every Newton or Picard iteration; when it
+            is set the run raises :class:`~solver.stop.Stopped` with its reason.
     """
     settings = settings or AxisymSettings()
     t_s = np.asarray(t_s, float)
@@ -115,7 +119,7 @@ def solve_transient(
 
     # initial state
     try:
-        U0, _, _ = steady_state(prob, Qf(t0), model, settings, Pf(t0))
+        U0, _, _ = steady_state(prob, Qf(t0), model, settings, Pf(t0), stop=stop)
     except SolverDivergedError:
         U_bc = np.zeros(d.n_dofs)
         U_bc[prob.inlet_ux_dofs] = prob.parabolic_inlet(Qf(t0))
@@ -139,6 +143,8 @@ def solve_transient(
     at_outlet = False
     U_prev, U_cur = U0.copy(), U0.copy()
     for k in range(1, total + 1):
+        if stop is not None:
+            stop.check()
         t = t0 + k * dt
         if k == 1:
             a0, rhs_hist = 1.0, U_cur
@@ -167,6 +173,7 @@ def solve_transient(
                 settings.linear_solver,
                 mass_coef=a0 / dt,
                 linear=lin,
+                stop=stop,
             )
             if not rep.converged:
                 raise SolverDivergedError(
@@ -175,6 +182,8 @@ def solve_transient(
                 )
             iters = 0
         for _ in range(iters):
+            if stop is not None:
+                stop.check()
             st = d.state(w_star)
             mu = model.viscosity(st.shear_rate())
             mu_out = model.viscosity(d.outlet_shear_rate(w_star)) if d.out_elem.size else None

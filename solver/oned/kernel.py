@@ -1,7 +1,8 @@
 """Compiled (numba) time-stepping kernel of the 1D network solver.
 
 Everything that runs per cell or per time step lives here; :mod:`solver.oned.solver`
-only builds the flat arrays and calls :func:`run_macro_steps` once per cardiac cycle.
+only builds the flat arrays and calls :func:`run_macro_steps` for batches of macro steps
+of each cardiac cycle (a few ms each, so that a stop flag is seen between two calls).
 :func:`run_macro_steps` releases the GIL, so independent networks (rest and
 hyperaemia of a case) can be solved in parallel threads.
 
@@ -122,7 +123,8 @@ def _end_state(w, sig, a, beta, a0, c0, pe, rho):
 
 @njit(cache=True, nogil=True)
 def run_macro_steps(
-    n_macro,
+    m_start,
+    m_stop,
     dt_macro,
     t_start,
     # cells
@@ -191,7 +193,14 @@ def run_macro_steps(
     stats,
     cfl_limit,
 ):
-    """Advance the network n_macro macro steps of dt_macro from t_start.
+    """Advance the network over macro steps m_start .. m_stop - 1 of dt_macro of the
+    cycle that starts at t_start (step m starts at t_start + m dt_macro).
+
+    A cycle may be advanced in several calls over consecutive ranges of m, with the
+    same arrays: the result is bit-identical to one call over the whole range (the
+    time of a step and its sample index come from the step's index m in the cycle;
+    the sample count, the Newton iteration count and the mass residual carry over in
+    info and stats).
 
     Returns an error code (ERR_*); info holds [code, segment or node, sample count,
     largest Newton iteration count]; stats[0] the largest relative junction mass
@@ -217,10 +226,10 @@ def run_macro_steps(
     av = np.empty(max_na)
     rk = np.empty(max_na)
     dhk = np.empty(max_na)
-    n_sample = 0
+    n_sample = info[2]
     max_res = 0.0
     newton_max = info[3]
-    for m in range(n_macro):
+    for m in range(m_start, m_stop):
         t0 = t_start + m * dt_macro
         # ---- sampling at the start of the macro step (all segments synchronised)
         if m % sample_every == 0:

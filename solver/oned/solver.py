@@ -25,6 +25,12 @@ Numerical choices (and why):
 Mass balance is exact per macro step: interior fluxes telescope, and the flux
 through each segment end is the time average of the node states that the
 node's Newton solve made mass-conserving.
+
+The kernel advances a cycle in batches of macro steps (about
+:data:`BATCH_CELL_UPDATES` cell updates, a few ms, each); between two batches the
+loop checks its stop flag (:mod:`solver.stop`) and, every
+:data:`PROGRESS_INTERVAL_S`, reports progress. The batches give bit-identical
+results to one call per cycle.
 """
 
 from __future__ import annotations
@@ -44,10 +50,21 @@ from solver.oned.errors import DivergedError, NotPeriodicError
 from solver.oned.mesh import Mesh, build_mesh
 from solver.oned.network import Network
 from solver.oned.settings import OneDSettings
+from solver.stop import StopFlag
 from solver.units import PA_TO_MMHG
 
 MAX_LEVEL = 14
 QUANTITIES = ("pressure", "flow", "area", "velocity")
+
+BATCH_CELL_UPDATES: int = 100_000
+"""Cell updates per kernel call (at least one macro step): 2-9 ms at 20-90 ns per cell
+update, so a stop flag is seen within a few ms; the call overhead between two batches
+is below 1 % of them (``bench/bench_oned.py``)."""
+
+PROGRESS_INTERVAL_S: float = 0.25
+"""Least time between two progress reports inside a cycle (one is always made at the
+end of a cycle): a cancellation noticed by the progress callback is noticed within a
+cycle's fraction, however long a cycle takes."""
 
 
 @dataclass
@@ -174,8 +191,14 @@ def solve_network(
     settings: OneDSettings | None = None,
     stenoses: dict[str, StenosisProfile] | None = None,
     progress: Callable[[float], None] | None = None,
+    stop: StopFlag | None = None,
 ) -> OneDSolution:
     """Run the network to a periodic state and return its last cycle.
+
+    ``progress(fraction)`` is called at the end of every cycle and, within a cycle, at
+    most every :data:`PROGRESS_INTERVAL_S`. ``stop``: checked before every batch of
+    macro steps (a few ms); when it is set the run raises
+    :class:`~solver.stop.Stopped` with its reason.
 
     Raises :class:`~solver.oned.errors.NotPeriodicError` when no periodic state is
     reached within ``settings.max_cycles`` (unless ``raise_if_not_periodic`` is
@@ -250,6 +273,7 @@ def solve_network(
     samp_q = np.zeros((n_samp, n_probe))
     dp_hist: list[float] = []
     kernel_time = 0.0
+    last_report = time.perf_counter()
     while cycles < settings.max_cycles:
         t_start = cycles * period
         saved = tuple(x.copy() for x in (a, q, nst, last_a, last_q, prev_a, prev_q))
@@ -261,73 +285,94 @@ def solve_network(
         lam_max = np.zeros(npcs)
         info = np.zeros(4, dtype=np.int64)
         v0 = float(np.sum(a * np.repeat(mesh.dx, mesh.nc)))
-        k0 = time.perf_counter()
-        code = kernel.run_macro_steps(
-            n_samp * m_sub,
-            dt_macro,
-            t_start,
-            a,
-            q,
-            mesh.a0c,
-            mesh.bc,
-            sa0c,
-            cfc,
-            mesh.a0f,
-            mesh.bf,
-            sa0f,
-            ah,
-            qh,
-            ph,
-            fh,
-            mesh.cs,
-            mesh.nc,
-            mesh.fs,
-            mesh.dx,
-            lev,
-            mesh.pext,
-            mesh.gvisc,
-            mesh.eloss,
-            mesh.ntype,
-            mesh.noff,
-            mesh.nseg,
-            mesh.nend,
-            nlev,
-            mesh.npar,
-            nst,
-            last_a,
-            last_q,
-            prev_a,
-            prev_q,
-            acc[0],
-            acc[1],
-            acc[2],
-            acc[3],
-            rho,
-            kr,
-            alpha,
-            1.0 if settings.junction_pressure == "total" else 0.0,
-            mesh.inlet_tab,
-            mesh.lv_tab,
-            period,
-            m_sub,
-            mesh.probe_piece,
-            mesh.probe_idx,
-            mesh.probe_w,
-            samp_a,
-            samp_q,
-            vin,
-            vout,
-            cfl_max,
-            lam_max,
-            info,
-            max_junction_res,
-            0.98,
-        )
-        kernel_time += time.perf_counter() - k0
-        newton_max = max(newton_max, int(info[3]))
+        steps = n_samp * m_sub
+        batch = max(1, BATCH_CELL_UPDATES // max(1, int(np.sum(mesh.nc * (2**lev)))))
+        junction_res0 = float(max_junction_res[0])
+        code = kernel.ERR_NONE
+        m0 = 0
+        while m0 < steps:
+            if stop is not None:
+                stop.check()
+            m1 = min(steps, m0 + batch)
+            k0 = time.perf_counter()
+            code = kernel.run_macro_steps(
+                m0,
+                m1,
+                dt_macro,
+                t_start,
+                a,
+                q,
+                mesh.a0c,
+                mesh.bc,
+                sa0c,
+                cfc,
+                mesh.a0f,
+                mesh.bf,
+                sa0f,
+                ah,
+                qh,
+                ph,
+                fh,
+                mesh.cs,
+                mesh.nc,
+                mesh.fs,
+                mesh.dx,
+                lev,
+                mesh.pext,
+                mesh.gvisc,
+                mesh.eloss,
+                mesh.ntype,
+                mesh.noff,
+                mesh.nseg,
+                mesh.nend,
+                nlev,
+                mesh.npar,
+                nst,
+                last_a,
+                last_q,
+                prev_a,
+                prev_q,
+                acc[0],
+                acc[1],
+                acc[2],
+                acc[3],
+                rho,
+                kr,
+                alpha,
+                1.0 if settings.junction_pressure == "total" else 0.0,
+                mesh.inlet_tab,
+                mesh.lv_tab,
+                period,
+                m_sub,
+                mesh.probe_piece,
+                mesh.probe_idx,
+                mesh.probe_w,
+                samp_a,
+                samp_q,
+                vin,
+                vout,
+                cfl_max,
+                lam_max,
+                info,
+                max_junction_res,
+                0.98,
+            )
+            kernel_time += time.perf_counter() - k0
+            if code != kernel.ERR_NONE:
+                break
+            m0 = m1
+            if progress is not None and m1 < steps:
+                now = time.perf_counter()
+                if now - last_report >= PROGRESS_INTERVAL_S:
+                    last_report = now
+                    progress(min(1.0, (cycles + m1 / steps) / settings.max_cycles))
+        if code == kernel.ERR_NONE:
+            # (a failed cycle's counts are not kept: it is rerun or the run fails)
+            newton_max = max(newton_max, int(info[3]))
         if code == kernel.ERR_CFL and retries < 6:
             # restart the cycle with a finer local step where the CFL was exceeded
             retries += 1
+            max_junction_res[0] = junction_res0
             a, q, nst, last_a, last_q, prev_a, prev_q = saved
             for arr in acc:
                 arr[:] = 0.0
@@ -374,6 +419,7 @@ def solve_network(
         prev_p = p
         if progress is not None:
             progress(min(1.0, cycles / settings.max_cycles) if not converged else 1.0)
+            last_report = time.perf_counter()
         if converged:
             break
         if cycles == 1:

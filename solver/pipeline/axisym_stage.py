@@ -40,6 +40,7 @@ from solver.pipeline.stages import (
 from solver.pipeline.traces import Trace, resample_periodic
 from solver.pipeline.two_way import run_two_way_stage
 from solver.spec import CaseSpec
+from solver.stop import StopFlag, resolve_stop
 from solver.units import PA_TO_MMHG
 from solver.vocabulary import Condition, Rheology, Stage, per_rheology
 
@@ -97,9 +98,11 @@ def _transient(
     stage: str,
     progress: Progress,
     rheology: Rheology,
+    stop: StopFlag | None = None,
 ) -> tuple[dict[Condition, Trace], dict[str, dict[str, Any]], dict[str, Any]]:
     """Time-stepped 2D model over the cycle at each condition (Picard per step: the
-    semi-implicit step blew up in diastole for a 70 % lesion at level 0)."""
+    semi-implicit step blew up in diastole for a 70 % lesion at level 0); ``stop`` is
+    checked at every time step and Picard iteration."""
     from solver.axisym import SolverDivergedError, solve_transient
 
     settings = dataclasses.replace(domain.settings, transient_nonlinear="picard")
@@ -117,7 +120,15 @@ def _transient(
 
         try:
             res = solve_transient(
-                geom, t_in, q_in, p_in, domain.model, settings, cycles=cycles, progress=report
+                geom,
+                t_in,
+                q_in,
+                p_in,
+                domain.model,
+                settings,
+                cycles=cycles,
+                progress=report,
+                stop=stop,
             )
         except SolverDivergedError as exc:
             raise CaseFailed(f"2D model ({rheology}, {cond}) failed: {exc.reason}") from exc
@@ -200,18 +211,24 @@ def run_cycle_stage(
     lesion: LesionStage | None = None,
     coupling_fit: dict[str, Any] | None = None,
     progress: Progress | None = None,
+    *,
+    stop: StopFlag | None = None,
 ) -> AxisymStage:
     """The 2D model of one rheology over the cycle at rest and at hyperaemia.
 
     ``driving``: the 1D stage whose traces drive it (the two-way re-run, or the 1D stage
     one way); ``lesion``: the steady curves (required by the quasi-steady mode);
-    ``coupling_fit``: the two-way fit statistics, reported with the run's.
+    ``coupling_fit``: the two-way fit statistics, reported with the run's. ``stop``:
+    checked at every time step and iteration of the transient run (None: the flag of an
+    enclosing :func:`solver.stop.stopping` block, if any).
 
     Raises:
         CaseInputError: the rheology is not one of the case's.
         CaseFailed: the 2D solver diverged (its reason is passed on).
+        Stopped: ``stop`` was set.
     """
     progress = progress or no_progress
+    stop = resolve_stop(stop)
     stage = per_rheology(Stage.AXISYM, rheology)
     domain = lesion_domain(case, driving, rheology)
     coupling = case.numerics.resolved_coupling
@@ -229,7 +246,7 @@ def run_cycle_stage(
         traces, stats, flow_field = _quasi_steady(driving, domain, lesion)
     else:
         traces, stats, flow_field = _transient(
-            driving, domain, case.numerics.axisym_cycles or 1, stage, progress, rheology
+            driving, domain, case.numerics.axisym_cycles or 1, stage, progress, rheology, stop
         )
     progress(stage, 100.0)
     return AxisymStage(
@@ -249,29 +266,41 @@ COUPLING_SHARE: float = 80.0
 
 
 def run_axisym_stage(
-    case: CaseSpec, oned: OneDStage, rheology: Rheology, progress: Progress | None = None
+    case: CaseSpec,
+    oned: OneDStage,
+    rheology: Rheology,
+    progress: Progress | None = None,
+    *,
+    stop: StopFlag | None = None,
 ) -> AxisymStage:
     """The 2D chain of one rheology, in a line: lesion stage -> two-way re-run (two-way
     coupling) -> the 2D model over the cycle driven by it. Progress is reported as
-    ``axisym:<rheology>``, 0-100 over the three.
+    ``axisym:<rheology>``, 0-100 over the three. ``stop``: passed to the three (None: the
+    flag of an enclosing :func:`solver.stop.stopping` block, if any).
 
     Raises:
         CaseInputError: the rheology is not one of the case's.
         CaseFailed: a 2D solve or the 1D re-run failed (the reason is passed on).
+        Stopped: ``stop`` was set.
     """
     progress = progress or no_progress
+    stop = resolve_stop(stop)
     name = per_rheology(Stage.AXISYM, rheology)
     lesion = two_way = None
     if needs_lesion_stage(case):
         lesion = run_lesion_stage(
-            case, oned, rheology, progress_span(progress, name, 0.0, LESION_SHARE)
+            case, oned, rheology, progress_span(progress, name, 0.0, LESION_SHARE), stop=stop
         )
     if case.numerics.resolved_coupling == "two_way":
         assert lesion is not None
         two_way = run_two_way_stage(
-            case, oned, lesion, progress_span(progress, name, LESION_SHARE, COUPLING_SHARE)
+            case,
+            oned,
+            lesion,
+            progress_span(progress, name, LESION_SHARE, COUPLING_SHARE),
+            stop=stop,
         )
-    return run_from_stages(case, oned, rheology, lesion, two_way, progress)
+    return run_from_stages(case, oned, rheology, lesion, two_way, progress, stop=stop)
 
 
 def run_from_stages(
@@ -281,9 +310,11 @@ def run_from_stages(
     lesion: LesionStage | None,
     two_way: TwoWayStage | None,
     progress: Progress | None = None,
+    *,
+    stop: StopFlag | None = None,
 ) -> AxisymStage:
     """The last step of the line: the cycle stage driven by the two-way re-run if there
-    is one, else by the 1D stage."""
+    is one, else by the 1D stage (``stop``: as :func:`run_cycle_stage`)."""
     progress = progress or no_progress
     name = per_rheology(Stage.AXISYM, rheology)
     low = COUPLING_SHARE if two_way is not None else LESION_SHARE if lesion is not None else 0.0
@@ -294,6 +325,7 @@ def run_from_stages(
         lesion,
         two_way.fit if two_way is not None else None,
         progress_span(progress, name, low, 100.0),
+        stop=stop,
     )
 
 

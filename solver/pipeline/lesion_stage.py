@@ -19,6 +19,7 @@ from solver.pipeline.flow_field import snapshot_from_mesh
 from solver.pipeline.lesion_domain import LesionDomain, lesion_domain
 from solver.pipeline.stages import CONDITIONS, LesionStage, OneDStage, Progress, no_progress
 from solver.spec import CaseSpec
+from solver.stop import StopFlag, resolve_stop
 from solver.units import PA_TO_MMHG
 from solver.vocabulary import Rheology, Stage, per_rheology
 
@@ -45,8 +46,14 @@ def _outlet_recovery_mmhg(res: SteadyResult) -> float:
     return round(float(recovery[-1]) * PA_TO_MMHG, 4)
 
 
-def characterise(domain: LesionDomain, oned: OneDStage, headroom: float = 1.0) -> LesionStage:
-    """Steady 2D solves of ``domain`` up to ``headroom`` x the largest 1D lesion inflow."""
+def characterise(
+    domain: LesionDomain,
+    oned: OneDStage,
+    headroom: float = 1.0,
+    stop: StopFlag | None = None,
+) -> LesionStage:
+    """Steady 2D solves of ``domain`` up to ``headroom`` x the largest 1D lesion inflow
+    (``stop``: checked at every Newton iteration)."""
     q_max = peak_inflow(oned)
     if q_max <= 0.0:
         raise CaseFailed("the 1D lesion inflow is zero over the whole cycle")
@@ -64,6 +71,7 @@ def characterise(domain: LesionDomain, oned: OneDStage, headroom: float = 1.0) -
         domain.x_pa_m,
         domain.x_pd_m,
         outlet_resistance=domain.r_ext_pa_s_m3,
+        stop=stop,
     )
     last = results[-1]
     summary = {
@@ -102,19 +110,28 @@ def needs_lesion_stage(case: CaseSpec) -> bool:
 
 
 def run_lesion_stage(
-    case: CaseSpec, oned: OneDStage, rheology: Rheology, progress: Progress | None = None
+    case: CaseSpec,
+    oned: OneDStage,
+    rheology: Rheology,
+    progress: Progress | None = None,
+    *,
+    stop: StopFlag | None = None,
 ) -> LesionStage:
     """The lesion's steady 2D curves for one rheology (headroom for the two-way flow).
+    ``stop``: checked at every Newton iteration (None: the flag of an enclosing
+    :func:`solver.stop.stopping` block, if any).
 
     Raises:
         CaseInputError: the rheology is not one of the case's.
         CaseFailed: fewer than two steady solves converged.
+        Stopped: ``stop`` was set.
     """
     progress = progress or no_progress
+    stop = resolve_stop(stop)
     stage = per_rheology(Stage.LESION, rheology)
     progress(stage, 0.0)
     two_way = case.numerics.resolved_coupling == "two_way"
     headroom = TWO_WAY_FLOW_HEADROOM if two_way else 1.0
-    out = characterise(lesion_domain(case, oned, rheology), oned, headroom)
+    out = characterise(lesion_domain(case, oned, rheology), oned, headroom, stop)
     progress(stage, 100.0)
     return out

@@ -26,6 +26,7 @@ from solver.pipeline.network_setup import (
 from solver.pipeline.stages import OneDStage, Progress, no_progress
 from solver.pipeline.traces import Trace, cycle_grid, resample_periodic
 from solver.spec import CaseSpec, NumericsSpec
+from solver.stop import StopFlag, Stopped, resolve_stop
 from solver.units import PA_TO_MMHG
 from solver.vocabulary import Condition, Stage
 
@@ -62,12 +63,21 @@ def _solve(
     stenoses: dict[str, StenosisProfile],
     condition: str,
     report: Callable[[float], None],
+    halt: StopFlag,
 ) -> tuple[OneDSolution, float]:
+    """One 1D run. ``halt``: the stage's flag, checked by the run (a few ms) and set
+    when the run fails, so that every other run of the stage stops too."""
     from solver.oned import solve_network
 
     t0 = time.perf_counter()
     try:
-        sol = solve_network(net, settings, stenoses=stenoses, progress=report)
+        try:
+            sol = solve_network(net, settings, stenoses=stenoses, progress=report, stop=halt)
+        except Stopped:
+            raise
+        except BaseException as exc:
+            halt.set(f"another 1D run of the stage failed ({type(exc).__name__})")
+            raise
     except NotPeriodicError as exc:
         raise CaseFailed(
             f"1D model did not reach a periodic state at {condition}: {exc}; raise "
@@ -169,6 +179,7 @@ def _autoregulated_rest(
     report: Callable[[float], None],
     auto: Autoregulation,
     concurrent: bool,
+    halt: StopFlag,
 ) -> tuple[Trace, dict[str, Any]]:
     """The rest run with the territory's resistance factor that restores the target
     flow (fixed-point iteration, ``update``); (trace, stats). ``concurrent``: run the
@@ -186,7 +197,8 @@ def _autoregulated_rest(
         def sub(frac: float) -> None:
             report(min(1.0, (base + frac) / est_runs))
 
-        sol, wall = _solve(n, settings, {window.segment: profile} if stenosed else {}, "rest", sub)
+        lesion = {window.segment: profile} if stenosed else {}
+        sol, wall = _solve(n, settings, lesion, "rest", sub, halt)
         runs += 1
         return sol, wall, float(sol.mean(window.segment, window.x_inflow_m, "flow"))
 
@@ -210,7 +222,14 @@ def _autoregulated_rest(
         # the unobstructed run in a thread of its own, beside the first lesion run
         with ThreadPoolExecutor(max_workers=1, thread_name_prefix="oned-target") as pool:
             unobstructed = pool.submit(solve, 1.0, False)
-            sol, wall, q = solve(factor)
+            try:
+                sol, wall, q = solve(factor)
+            except Stopped:
+                # stopped by the unobstructed run's failure? raise that (it stops at once)
+                first = unobstructed.exception()
+                if first is not None and not isinstance(first, Stopped):
+                    raise first from None
+                raise
             target = unobstructed.result()[2]
     else:
         sol, wall, q = solve(factor)
@@ -233,10 +252,6 @@ def _autoregulated_rest(
     return _trace(sol, net, window, period), stats
 
 
-class _SiblingFailed(Exception):
-    """Raised in a condition's thread to stop it once the other condition has failed."""
-
-
 def _run_conditions(
     nets: dict[Condition, Network],
     settings: OneDSettings,
@@ -246,24 +261,29 @@ def _run_conditions(
     progress: Progress,
     threads: int | None,
     auto: Autoregulation | None = None,
+    stop: StopFlag | None = None,
 ) -> tuple[dict[Condition, Trace], dict[str, dict[str, Any]]]:
     """Solve every condition (rest, hyperaemia) in parallel threads; traces and stats.
 
     The 1D kernel releases the GIL, so the two independent networks run on two cores
     (one thread per condition, at most one per CPU).
     Progress is the mean of the conditions' fractions, reported under a lock (the
-    callback may write to the database, or raise to cancel the case). When one
-    condition fails, the other stops at its next progress report and the first
-    failure is raised, as a sequential run would raise it.
+    callback may write to the database, or raise to cancel the case).
+
+    Every run checks the stage's flag ``halt`` (a child of ``stop``) between batches of
+    macro steps (a few ms). It is set when ``stop`` is, when a run fails (the first
+    failure is then raised, as a sequential run would raise it), and when the calling
+    thread is interrupted while it waits (a soft time limit or Ctrl-C arrives there as
+    an exception): every thread has stopped when this returns or raises. Stopped by
+    ``stop``, it raises :class:`~solver.stop.Stopped` with its reason.
     """
     lock = threading.Lock()
     fractions = dict.fromkeys(nets, 0.0)
-    failed = threading.Event()
+    halt = StopFlag(stop)
 
     def reporter(cond: Condition) -> Callable[[float], None]:
         def report(frac: float) -> None:
-            if failed.is_set():
-                raise _SiblingFailed
+            halt.check()
             with lock:
                 fractions[cond] = min(max(float(frac), 0.0), 1.0)
                 progress(Stage.ONED, 100.0 * sum(fractions.values()) / len(fractions))
@@ -274,12 +294,15 @@ def _run_conditions(
         try:
             if cond == "rest" and auto is not None:
                 return _autoregulated_rest(
-                    net, settings, window, profile, period, reporter(cond), auto, workers > 1
+                    net, settings, window, profile, period, reporter(cond), auto, workers > 1, halt
                 )
-            sol, wall = _solve(net, settings, {window.segment: profile}, cond, reporter(cond))
+            lesion = {window.segment: profile}
+            sol, wall = _solve(net, settings, lesion, cond, reporter(cond), halt)
             return _trace(sol, net, window, period), _stats(sol, wall)
-        except BaseException:
-            failed.set()
+        except Stopped:
+            raise
+        except BaseException as exc:
+            halt.set(f"the {cond} run failed ({type(exc).__name__})")
             raise
 
     workers = max(1, min(len(nets), threads or os.cpu_count() or 1))
@@ -287,15 +310,17 @@ def _run_conditions(
     try:
         futures = {cond: pool.submit(run, cond, net) for cond, net in nets.items()}
         wait(futures.values())
-    except BaseException:  # e.g. a soft time limit in the main thread: stop the threads too
-        failed.set()
+    except BaseException as exc:  # e.g. a soft time limit in this thread: stop the threads
+        halt.set(f"interrupted ({type(exc).__name__})")
         raise
     finally:
-        pool.shutdown(wait=True)
+        pool.shutdown(wait=True)  # each thread stops within a batch of macro steps
     errors = [e for f in futures.values() if (e := f.exception()) is not None]
-    real = [e for e in errors if not isinstance(e, _SiblingFailed)]
+    real = [e for e in errors if not isinstance(e, Stopped)]
     if real:
         raise real[0]
+    if errors:
+        raise Stopped(stop.reason if stop is not None and stop.reason else str(errors[0]))
     traces = {cond: f.result()[0] for cond, f in futures.items()}
     stats: dict[str, dict[str, Any]] = {cond: f.result()[1] for cond, f in futures.items()}
     return traces, stats
@@ -308,6 +333,8 @@ def run_oned_stage(
     lumped_loss: tuple[float, float, float] | None = None,
     resting_flow_target_m3_s: float | None = None,
     resting_factor_guess: float = 1.0,
+    *,
+    stop: StopFlag | None = None,
 ) -> OneDStage:
     """Run the 1D network at rest and at hyperaemia; sample the lesion's traces.
 
@@ -318,6 +345,9 @@ def run_oned_stage(
     ``resting_flow_target_m3_s``: the unobstructed resting flow for the autoregulation
     (``patient.resting_autoregulation``; None: found by a 1D run without the lesion);
     ``resting_factor_guess``: where its search for the resistance factor starts.
+    ``stop``: both threads stop within a few ms of it being set and the stage raises
+    :class:`~solver.stop.Stopped` (None: the flag of an enclosing
+    :func:`solver.stop.stopping` block, if any).
 
     The case must have passed :func:`solver.pipeline.check.check_case` (the API checks
     it at submission, :func:`solver.pipeline.run.run_stages` and the worker's 1D task
@@ -325,10 +355,12 @@ def run_oned_stage(
 
     Raises:
         CaseFailed: a 1D run diverged or did not become periodic.
+        Stopped: ``stop`` was set.
     """
     from solver.oned import apply_hyperaemia
 
     progress = progress or no_progress
+    stop = resolve_stop(stop)
     net_rest = with_patient(base_network(), case)
     profile = lesion_profile(net_rest, case)
     window = lesion_window(case.lesion.vessel, profile)
@@ -361,7 +393,7 @@ def run_oned_stage(
     progress(Stage.ONED, 0.0)
     try:
         traces, stats = _run_conditions(
-            nets, settings, window, profile, period, progress, threads, auto
+            nets, settings, window, profile, period, progress, threads, auto, stop
         )
     except DivergedError as exc:
         if settings.stenosis_model != "profile":
@@ -375,7 +407,7 @@ def run_oned_stage(
         settings = dataclasses.replace(settings, stenosis_model="young_tsai")
         try:
             traces, stats = _run_conditions(
-                nets, settings, window, profile, period, progress, threads, auto
+                nets, settings, window, profile, period, progress, threads, auto, stop
             )
         except DivergedError as exc2:
             raise CaseFailed(

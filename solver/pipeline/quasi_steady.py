@@ -47,6 +47,7 @@ from numpy.typing import NDArray
 from scipy.interpolate import PchipInterpolator
 
 from solver.pipeline.errors import CaseFailed
+from solver.stop import StopFlag
 
 if TYPE_CHECKING:
     from solver.axisym import AxisymGeometry, AxisymSettings, SteadyResult
@@ -122,6 +123,7 @@ def characterise(
     x_a: float,
     x_b: float,
     outlet_resistance: float = 0.0,
+    stop: StopFlag | None = None,
 ) -> tuple[
     NDArray[np.float64],
     NDArray[np.float64],
@@ -136,7 +138,8 @@ def characterise(
     dp_bo is p(x_b) minus the far-field-equivalent pressure at the section where the
     1D outlet pressure is taken: the recovered outlet pressure plus
     ``outlet_resistance`` x Q, the Poiseuille loss of the stretch of 2D extension that
-    lies beyond that section (Pa s/m^3; 0 when the 2D outlet is that section)."""
+    lies beyond that section (Pa s/m^3; 0 when the 2D outlet is that section).
+    ``stop``: checked by every steady solve (each Newton iteration)."""
     from solver.axisym import SolverDivergedError, solve_steady
 
     x_out = geom.x_end_m
@@ -145,7 +148,7 @@ def characterise(
     t0 = time.perf_counter()
     for q in np.sort(np.asarray(flows, float)):
         try:
-            res = solve_steady(geom, float(q), model, settings)
+            res = solve_steady(geom, float(q), model, settings, stop=stop)
         except SolverDivergedError as exc:
             reason = exc.reason
             break

@@ -48,26 +48,36 @@ from solver.pipeline.stages import (
     no_progress,
 )
 from solver.spec import CaseSpec
+from solver.stop import StopFlag, resolve_stop
 from solver.units import M3_TO_ML, PA_TO_MMHG
 from solver.vocabulary import Condition, Stage, per_rheology
 
 
 def run_two_way_stage(
-    case: CaseSpec, oned: OneDStage, lesion: LesionStage, progress: Progress | None = None
+    case: CaseSpec,
+    oned: OneDStage,
+    lesion: LesionStage,
+    progress: Progress | None = None,
+    *,
+    stop: StopFlag | None = None,
 ) -> TwoWayStage:
     """The 1D stage re-run with the 2D lesion loss of ``lesion``'s rheology.
 
     ``lesion.dp_ab_pa + lesion.dp_bo_pa`` is the 2D loss from x_a to the
     far-field-equivalent pressure at the 2D section of the 1D outlet point; the reference
     lumen's Poiseuille loss over the same span is what the 1D model adds itself.
+    ``stop``: passed to the re-run (None: the flag of an enclosing
+    :func:`solver.stop.stopping` block, if any).
 
     Raises:
         CaseFailed: the 1D re-run failed (the reason says to try one-way coupling).
+        Stopped: ``stop`` was set.
     """
     from solver.pipeline.network_setup import base_network
     from solver.pipeline.oned_stage import run_oned_stage
 
     progress = progress or no_progress
+    stop = resolve_stop(stop)
     stage = per_rheology(Stage.COUPLING, lesion.rheology)
     domain = lesion_domain(case, oned, lesion.rheology)
     mu = base_network().blood.viscosity_pa_s
@@ -87,6 +97,7 @@ def run_two_way_stage(
             lumped_loss=(a, b, inert),
             resting_flow_target_m3_s=auto.get("target_flow_m3_s"),
             resting_factor_guess=auto.get("factor", 1.0),
+            stop=stop,
         )
     except CaseFailed as exc:
         raise CaseFailed(

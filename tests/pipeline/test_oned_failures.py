@@ -24,11 +24,11 @@ def test_profile_divergence_falls_back_to_young_tsai(monkeypatch) -> None:
     real = solver.oned.solve_network
     seen = []
 
-    def choking(net, settings, stenoses=None, progress=None):
+    def choking(net, settings, stenoses=None, progress=None, stop=None):
         seen.append(settings.stenosis_model)
         if settings.stenosis_model == "profile":
             raise DivergedError("flow reached 0.95 of the wave speed (choked)")
-        return real(net, settings, stenoses=stenoses, progress=progress)
+        return real(net, settings, stenoses=stenoses, progress=progress, stop=stop)
 
     monkeypatch.setattr(solver.oned, "solve_network", choking)
     st = run_oned_stage(CASE)
@@ -40,7 +40,7 @@ def test_profile_divergence_falls_back_to_young_tsai(monkeypatch) -> None:
 
 
 def test_not_periodic_is_case_failed_naming_the_numerics(monkeypatch) -> None:
-    def never_periodic(net, settings, stenoses=None, progress=None):
+    def never_periodic(net, settings, stenoses=None, progress=None, stop=None):
         raise NotPeriodicError("largest cycle-to-cycle change 0.8 mmHg after 30 cycles")
 
     monkeypatch.setattr(solver.oned, "solve_network", never_periodic)
@@ -51,7 +51,7 @@ def test_not_periodic_is_case_failed_naming_the_numerics(monkeypatch) -> None:
 
 
 def test_divergence_of_both_lesion_models_is_case_failed(monkeypatch) -> None:
-    def diverging(net, settings, stenoses=None, progress=None):
+    def diverging(net, settings, stenoses=None, progress=None, stop=None):
         raise DivergedError("non-positive area")
 
     monkeypatch.setattr(solver.oned, "solve_network", diverging)

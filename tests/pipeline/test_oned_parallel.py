@@ -36,9 +36,9 @@ def test_rest_and_hyperaemia_run_at_the_same_time(monkeypatch) -> None:
     real = solver.oned.solve_network
     barrier = threading.Barrier(2, timeout=30)
 
-    def together(net, settings, stenoses=None, progress=None):
+    def together(net, settings, stenoses=None, progress=None, stop=None):
         barrier.wait()
-        return real(net, settings, stenoses=stenoses, progress=progress)
+        return real(net, settings, stenoses=stenoses, progress=progress, stop=stop)
 
     monkeypatch.setattr(solver.oned, "solve_network", together)
     busy = threading.Lock()
@@ -63,7 +63,7 @@ def test_a_failing_condition_stops_the_other_and_names_its_reason(monkeypatch) -
     raise rest's reason within a few progress reports of the failure, not wait."""
     hyperaemia_reports = []
 
-    def fake(net, settings, stenoses=None, progress=None):
+    def fake(net, settings, stenoses=None, progress=None, stop=None):
         if "hyperaemia" in net.name:
             for i in range(2000):
                 progress(i / 2000)
@@ -88,10 +88,10 @@ def test_one_thread_never_overlaps_solves(monkeypatch, autoregulation: bool) -> 
     real = solver.oned.solve_network
     running = threading.Semaphore(1)
 
-    def alone(net, settings, stenoses=None, progress=None):
+    def alone(net, settings, stenoses=None, progress=None, stop=None):
         assert running.acquire(blocking=False), "two 1D solves at once with threads=1"
         try:
-            return real(net, settings, stenoses=stenoses, progress=progress)
+            return real(net, settings, stenoses=stenoses, progress=progress, stop=stop)
         finally:
             running.release()
 
