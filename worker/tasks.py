@@ -35,6 +35,7 @@ from solver.pipeline import CaseFailed, CaseInputError
 from solver.pipeline.axisym_stage import COUPLING_SHARE, LESION_SHARE
 from solver.pipeline.stages import Progress, progress_span
 from solver.spec import CaseSpec
+from solver.stop import StopFlag, Stopped, stopping
 from solver.vocabulary import (
     CaseState,
     Rheology,
@@ -118,12 +119,24 @@ def _run_stage(
     progress = store.ProgressWriter(db, case_id, stage, claim.plan)
     keeper = lease.LeaseKeeper(db, case_id, task.request.id, settings.lease_s).start()
     progress.lease = keeper
+    # The stages' stop flag (solver/stop.py): a progress report that raises (CaseGone:
+    # cancelled) sets it, so every solver thread stops within a few ms, not just the one
+    # that reported. The soft time limit arrives as an exception in this thread: the 1D
+    # stage, waiting here for its threads, sets its flag then (oned_stage.py), and the
+    # 2D loops run in this thread.
+    stop = StopFlag()
     try:
-        output = compute(claim, progress)
+        with stopping(stop):
+            output = compute(claim, stop.watch(progress))
         if output is not None:
             progress.write(100.0, output=output)
     except store.CaseGone:
         return "cancelled"
+    except Stopped as exc:
+        if store.current_status(db, case_id) == CaseState.CANCELLED:
+            return "cancelled"
+        store.mark_failed(db, case_id, f"{stage}: stopped ({exc.reason})")
+        return "failed"
     except SoftTimeLimitExceeded:
         store.mark_failed(
             db, case_id, f"{stage}: time limit of {settings.task_soft_time_limit_s} s exceeded"

@@ -12,6 +12,8 @@ both solver threads. The measured latencies are printed (pytest -s).
 
 from __future__ import annotations
 
+import os
+import signal
 import threading
 import time
 
@@ -174,6 +176,48 @@ def test_a_flag_set_from_another_thread_stops_both_threads_of_the_1d_stage() -> 
     assert out["error"].reason == "test: cancelled"
     latency = out["raised_at"] - t_set
     print(f"\n1D stage (both threads) stopped {latency * 1e3:.1f} ms after the flag was set")
+    assert latency < STOP_BOUND_S
+    assert [t.name for t in threading.enumerate() if t.name.startswith("oned")] == []
+
+
+class _SoftLimit(Exception):
+    """Stands for Celery's SoftTimeLimitExceeded."""
+
+
+def test_an_exception_from_a_signal_in_the_waiting_thread_stops_both_threads() -> None:
+    """Celery's soft time limit: SIGUSR1 to the worker process, whose handler raises in
+    the main thread, here while the 1D stage waits for its solver threads. The stage
+    sets its flag, both threads stop within a batch, and the exception comes out."""
+    raised: list[float] = []
+
+    def handler(signum, frame):
+        raised.append(time.perf_counter())
+        raise _SoftLimit("soft time limit")
+
+    old = signal.signal(signal.SIGUSR1, handler)
+    moving = threading.Event()
+
+    def progress(_stage: str, percent: float) -> None:
+        if percent > 0.0:
+            moving.set()
+
+    def fire() -> None:
+        moving.wait(120)
+        time.sleep(0.3)
+        os.kill(os.getpid(), signal.SIGUSR1)
+
+    timer = threading.Thread(target=fire)
+    timer.start()
+    try:
+        with pytest.raises(_SoftLimit):
+            run_oned_stage(CASE, progress)
+        out_at = time.perf_counter()
+    finally:
+        timer.join()
+        signal.signal(signal.SIGUSR1, old)
+    assert raised, "the signal did not arrive"
+    latency = out_at - raised[0]
+    print(f"\n1D stage out {latency * 1e3:.1f} ms after the signal, its threads stopped")
     assert latency < STOP_BOUND_S
     assert [t.name for t in threading.enumerate() if t.name.startswith("oned")] == []
 
