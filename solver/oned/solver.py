@@ -58,8 +58,8 @@ QUANTITIES = ("pressure", "flow", "area", "velocity")
 
 BATCH_CELL_UPDATES: int = 100_000
 """Cell updates per kernel call (at least one macro step): 2-9 ms at 20-90 ns per cell
-update, so a stop flag is seen within a few ms; the call overhead between two batches
-is below 1 % of them (``bench/bench_oned.py``)."""
+update, so a stop flag is seen within a few ms; a call costs ~4 us more (measured with
+zero steps), under 0.2 % of a batch: 86 calls a cycle at the default resolution."""
 
 PROGRESS_INTERVAL_S: float = 0.25
 """Least time between two progress reports inside a cycle (one is always made at the
