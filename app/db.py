@@ -43,7 +43,16 @@ def make_engine(url: str) -> Engine:
             "keepalives_interval": 2,
             "keepalives_count": 2,
         }
-    return create_engine(url, pool_pre_ping=True, pool_timeout=timeout_s, connect_args=connect_args)
+    # pool_size + max_overflow = 40, the threads of the API's request pool: a request
+    # never waits for a connection, so the short pool wait only bites in an outage
+    return create_engine(
+        url,
+        pool_pre_ping=True,
+        pool_size=10,
+        max_overflow=30,
+        pool_timeout=timeout_s,
+        connect_args=connect_args,
+    )
 
 
 @lru_cache(maxsize=8)

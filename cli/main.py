@@ -49,12 +49,13 @@ COMMANDS: dict[str, LazyCommand] = {
     ),
     "requeue": LazyCommand(
         "cli.service:requeue",
-        "Enqueue again the cases stuck in 'queued' (the worker also does this at start-up "
-        "and, with --beat, every COROFLOW_REQUEUE_INTERVAL_S).",
+        "Enqueue again the cases stuck in 'queued', and resume (or fail) the running cases "
+        "whose lease expired (the worker also does both at start-up, and beat periodically).",
     ),
     "serve": LazyCommand(
         "cli.service:serve",
-        "Start the API and dashboard (and by default a worker), migrating the database first.",
+        "Start the API and dashboard (and by default a supervised worker and beat), "
+        "migrating the database first; SIGTERM or Ctrl-C stops them all.",
     ),
     "study": LazyCommand(
         "cli.study:study_cli",
