@@ -46,6 +46,8 @@ class Reaped:
     failed: list[str] = field(default_factory=list)
     waiting: list[str] = field(default_factory=list)
     resent: list[str] = field(default_factory=list)
+    unsent: list[str] = field(default_factory=list)
+    """Put back to ``queued`` but not sent (broker down): the dispatcher or sweep sends them."""
 
     def total(self) -> int:
         return len(self.resumed) + len(self.failed) + len(self.resent)
@@ -157,7 +159,7 @@ def reap_expired(
                 settings.max_attempts,
             )
             report.resumed.append(case.id)
-            enqueue(session, enqueuer, case)  # on failure the dispatcher/sweep sends it
+            _send(session, enqueuer, case, report)
 
 
 def resend_lost(
@@ -190,7 +192,14 @@ def resend_lost(
             session.refresh(case)
             log.warning("case %s: its message is gone from the broker; sending it again", case.id)
             report.resent.append(case.id)
-            enqueue(session, enqueuer, case)
+            _send(session, enqueuer, case, report)
+
+
+def _send(session: Session, enqueuer: Enqueuer, case: Case, report: Reaped) -> None:
+    """Send a case put back to ``queued``; after one failed send in a pass the broker is
+    down: the rest wait for the dispatcher or the sweep (a pass stays short)."""
+    if report.unsent or not enqueue(session, enqueuer, case):
+        report.unsent.append(case.id)
 
 
 def reap(settings: Settings, enqueuer: Enqueuer) -> Reaped:

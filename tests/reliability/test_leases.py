@@ -124,6 +124,23 @@ def test_an_expired_lease_resumes_the_case_with_a_fresh_plan(sqlite_settings):
         assert s.scalar(select(CaseStage.output).where(CaseStage.case_id == lost)) == {"x": 1}
 
 
+def test_with_the_broker_down_one_send_is_tried_and_the_cases_stay_queued(sqlite_settings):
+    lost = sorted(running_case(sqlite_settings, expired=True)[0] for _ in range(3))
+
+    class Down(Recorder):
+        def enqueue(self, case_id: str, plan: dict[str, str]) -> None:
+            self.sent.append((case_id, dict(plan)))
+            raise ConnectionError("broker unreachable (test)")
+
+    down = Down()
+    report = reap(sqlite_settings, down)
+    assert sorted(report.resumed) == sorted(report.unsent) == lost
+    assert len(down.sent) == 1  # a pass stays short: one bounded send, not one per case
+    for case_id in lost:
+        row = case_row(sqlite_settings.database_url, case_id)
+        assert row["status"] == "queued" and row["enqueued_at"] is None  # the dispatcher's
+
+
 def test_the_last_allowed_loss_fails_the_case_naming_the_stage(sqlite_settings):
     case_id, _ = running_case(sqlite_settings, expired=True, attempts=2)
     rec = Recorder()
