@@ -138,11 +138,19 @@ def test_the_soft_limit_stops_a_1d_stage_and_the_case_fails_naming_it(limited) -
     assert final["stage"] == "oned"
     assert final["error"] == f"oned: time limit of {SOFT_S} s exceeded", final
     assert elapsed < HARD_S, f"{elapsed:.1f} s\n{limited.tail()}"
-    log = limited.log.read_text(errors="replace")[log_start:]
-    assert "Hard time limit" not in log, f"the worker was killed, not stopped\n{log[-4000:]}"
     # the task's own run time (Celery's "succeeded in X s"): the soft limit plus the
-    # time for both solver threads to stop and for the case to be marked failed
-    ran = [float(m) for m in re.findall(r"coroflow\.oned\[[^\]]+\] succeeded in ([0-9.]+)s", log)]
+    # time for both solver threads to stop and for the case to be marked failed. The
+    # task marks the case failed before it returns and Celery logs its run time, so the
+    # line may reach the log a moment after the status does: wait for it (5 s at most).
+    pattern = re.compile(r"coroflow\.oned\[[^\]]+\] succeeded in ([0-9.]+)s")
+    deadline = time.monotonic() + 5.0
+    while True:
+        log = limited.log.read_text(errors="replace")[log_start:]
+        ran = [float(m) for m in pattern.findall(log)]
+        if ran or time.monotonic() > deadline:
+            break
+        time.sleep(0.2)
+    assert "Hard time limit" not in log, f"the worker was killed, not stopped\n{log[-4000:]}"
     print(f"the 1D task ran {ran} s (soft limit {SOFT_S} s)")
     assert ran and ran[-1] < SOFT_S + 2.0, f"{ran}\n{log[-4000:]}"
     _no_result(limited, final["id"])
