@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Protocol, TypeVar
 
 from celery import Task
 from celery.exceptions import SoftTimeLimitExceeded, TimeLimitExceeded
@@ -188,27 +188,53 @@ def axisym(self: Task, case_id: str, rheology: str) -> str:
         oned_stage = pipeline.OneDStage.from_dict(claim.outputs[Stage.ONED])
         lesion = two_way = None
         if pipeline.needs_lesion_stage(spec):
-            name = per_rheology(Stage.LESION, model)
-            if name in claim.outputs:
-                lesion = pipeline.LesionStage.from_dict(claim.outputs[name])
-            else:
-                span = progress_span(progress, stage, 0.0, LESION_SHARE)
-                lesion = pipeline.run_lesion_stage(spec, oned_stage, model, span)
-                store.save_checkpoint(settings.database_url, case_id, name, lesion.to_dict())
+            span = progress_span(progress, stage, 0.0, LESION_SHARE)
+            lesion = _checkpointed(
+                claim,
+                case_id,
+                per_rheology(Stage.LESION, model),
+                pipeline.LesionStage.from_dict,
+                lambda: pipeline.run_lesion_stage(spec, oned_stage, model, span),
+            )
         if spec.numerics.resolved_coupling == "two_way":
-            name = per_rheology(Stage.COUPLING, model)
-            if name in claim.outputs:
-                two_way = pipeline.TwoWayStage.from_dict(claim.outputs[name])
-            else:
-                assert lesion is not None  # the two-way coupling needs the lesion stage
-                span = progress_span(progress, stage, LESION_SHARE, COUPLING_SHARE)
-                two_way = pipeline.run_two_way_stage(spec, oned_stage, lesion, span)
-                store.save_checkpoint(settings.database_url, case_id, name, two_way.to_dict())
+            assert lesion is not None  # the two-way coupling needs the lesion stage
+            span = progress_span(progress, stage, LESION_SHARE, COUPLING_SHARE)
+            done_lesion = lesion
+            two_way = _checkpointed(
+                claim,
+                case_id,
+                per_rheology(Stage.COUPLING, model),
+                pipeline.TwoWayStage.from_dict,
+                lambda: pipeline.run_two_way_stage(spec, oned_stage, done_lesion, span),
+            )
         return pipeline.run_from_stages(
             spec, oned_stage, model, lesion, two_way, progress
         ).to_dict()
 
     return _then_finalize(self, case_id, _run_stage(self, case_id, stage, compute))
+
+
+class _StageOutput(Protocol):
+    def to_dict(self) -> dict[str, Any]: ...
+
+
+StageOutputT = TypeVar("StageOutputT", bound=_StageOutput)
+
+
+def _checkpointed(
+    claim: store.Claim,
+    case_id: str,
+    name: str,
+    load: Callable[[dict[str, Any]], StageOutputT],
+    run: Callable[[], StageOutputT],
+) -> StageOutputT:
+    """A step inside a task, stored under its own stage name: read back if a previous
+    delivery stored it, else run and stored (:func:`worker.store.save_checkpoint`)."""
+    if name in claim.outputs:
+        return load(claim.outputs[name])
+    out = run()
+    store.save_checkpoint(settings.database_url, case_id, name, out.to_dict())
+    return out
 
 
 def _then_finalize(task: Task, case_id: str, outcome: str) -> str:
