@@ -7,16 +7,16 @@ the login page, never a 500, on SQLite and (marked integration) PostgreSQL."""
 from __future__ import annotations
 
 import hashlib
-import os
 import re
 import uuid
+from collections.abc import Iterator
 from datetime import timedelta
 from pathlib import Path
 from urllib.parse import quote
 
 import pytest
 from fastapi.testclient import TestClient
-from sqlalchemy import create_engine, select, text
+from sqlalchemy import select
 
 from app import sessions
 from app.db import session_scope
@@ -26,6 +26,7 @@ from app.migrate import upgrade
 from app.models import ApiKey, DashboardSession, utcnow
 from app.settings import Settings
 from tests.api.conftest import issue_key
+from tests.integration.conftest import pg_base_url, private_schema  # noqa: F401
 
 ORIGIN = "http://testserver"
 FORM = {"Content-Type": "application/x-www-form-urlencoded"}
@@ -398,24 +399,13 @@ def test_hostile_form_bodies_and_cookies_never_500_sqlite(client, tenant_key):
 
 
 @pytest.fixture(scope="module")
-def pg_settings() -> Settings:
-    base = os.environ.get("COROFLOW_TEST_DATABASE_URL")
-    if not base:
-        pytest.skip("COROFLOW_TEST_DATABASE_URL is not set: needs a real PostgreSQL")
-    schema = f"cf_test_{uuid.uuid4().hex[:10]}"
-    admin = create_engine(base)
-    with admin.begin() as conn:
-        conn.execute(text(f'CREATE SCHEMA "{schema}"'))
-    sep = "&" if "?" in base else "?"
-    url = f"{base}{sep}options={quote(f'-csearch_path={schema}')}"
-    upgrade(url)
-    yield Settings(database_url=url, broker_url="memory://", result_backend="cache+memory://")
-    from app.db import engine_for
+def pg_settings(pg_base_url) -> Iterator[Settings]:  # noqa: F811
+    with private_schema(pg_base_url) as url:
+        upgrade(url)
+        yield Settings(database_url=url, broker_url="memory://", result_backend="cache+memory://")
+        from app.db import engine_for
 
-    engine_for(url).dispose()
-    with admin.begin() as conn:
-        conn.execute(text(f'DROP SCHEMA "{schema}" CASCADE'))
-    admin.dispose()
+        engine_for(url).dispose()
 
 
 @pytest.mark.integration

@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import uuid
 from collections.abc import Iterator
+from contextlib import contextmanager
 from urllib.parse import quote
 
 import pytest
@@ -31,18 +32,28 @@ def pg_base_url() -> str:
     return url
 
 
+@contextmanager
+def private_schema(base_url: str, prefix: str = "cf_test") -> Iterator[str]:
+    """A URL whose search_path is a fresh schema, dropped afterwards (nothing else in
+    the database is touched)."""
+    schema = f"{prefix}_{uuid.uuid4().hex[:10]}"
+    admin = create_engine(base_url)
+    with admin.begin() as conn:
+        conn.execute(text(f'CREATE SCHEMA "{schema}"'))
+    sep = "&" if "?" in base_url else "?"
+    try:
+        yield f"{base_url}{sep}options={quote(f'-csearch_path={schema}')}"
+    finally:
+        with admin.begin() as conn:
+            conn.execute(text(f'DROP SCHEMA "{schema}" CASCADE'))
+        admin.dispose()
+
+
 @pytest.fixture(scope="session")
 def pg_url(pg_base_url) -> Iterator[str]:
     """A URL whose search_path is a fresh schema (nothing else in the db is touched)."""
-    schema = f"cf_test_{uuid.uuid4().hex[:10]}"
-    admin = create_engine(pg_base_url)
-    with admin.begin() as conn:
-        conn.execute(text(f'CREATE SCHEMA "{schema}"'))
-    sep = "&" if "?" in pg_base_url else "?"
-    yield f"{pg_base_url}{sep}options={quote(f'-csearch_path={schema}')}"
-    with admin.begin() as conn:
-        conn.execute(text(f'DROP SCHEMA "{schema}" CASCADE'))
-    admin.dispose()
+    with private_schema(pg_base_url) as url:
+        yield url
 
 
 @pytest.fixture(scope="session")

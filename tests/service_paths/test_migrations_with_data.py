@@ -16,7 +16,6 @@ from __future__ import annotations
 import uuid
 from collections.abc import Iterator
 from datetime import UTC, datetime
-from urllib.parse import quote
 
 import pytest
 import sqlalchemy as sa
@@ -25,6 +24,7 @@ from alembic.migration import MigrationContext
 from app.migrate import downgrade, upgrade
 from solver.spec import EXAMPLE_CASE
 from tests.api.helpers import synthetic_result
+from tests.integration.conftest import private_schema
 
 # The rows the brief asks for: a tenant, a key, a case, a stage, a result row, a waveform.
 REQUIRED = {"tenants", "api_keys", "cases", "case_stages", "case_results", "waveforms"}
@@ -153,17 +153,8 @@ def test_downgrade_with_data_on_sqlite(tmp_path):
 @pytest.fixture
 def own_pg_schema(pg_base_url) -> Iterator[str]:
     """A schema this test creates and drops (nothing else in the database is touched)."""
-    schema = f"cf_downgrade_{uuid.uuid4().hex[:10]}"
-    admin = sa.create_engine(pg_base_url)
-    with admin.begin() as conn:
-        conn.execute(sa.text(f'CREATE SCHEMA "{schema}"'))
-    sep = "&" if "?" in pg_base_url else "?"
-    try:
-        yield f"{pg_base_url}{sep}options={quote(f'-csearch_path={schema}')}"
-    finally:
-        with admin.begin() as conn:
-            conn.execute(sa.text(f'DROP SCHEMA "{schema}" CASCADE'))
-        admin.dispose()
+    with private_schema(pg_base_url, "cf_downgrade") as url:
+        yield url
 
 
 @pytest.mark.integration
