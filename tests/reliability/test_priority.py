@@ -19,13 +19,11 @@ from app.cases import create_case
 from app.db import session_scope
 from app.dispatcher import dispatch_pending
 from app.keys import create_key
-from app.migrate import upgrade
 from app.models import Case
 from app.queue import CeleryEnqueuer
-from app.settings import Settings
 from solver.spec import EXAMPLE_CASE, CaseSpec
+from tests.worker.test_embedded_broker import embedded_celery
 from tests.worker.test_tasks import FakeStage, Solver
-from worker import tasks
 from worker.celery_app import celery
 
 N = 4
@@ -50,26 +48,9 @@ class OrderedSolver(Solver):
 
 @pytest.fixture
 def embedded(tmp_path, monkeypatch):
-    s = Settings(
-        database_url=f"sqlite:///{tmp_path}/db.sqlite",
-        broker_url=f"sqla+sqlite:///{tmp_path}/broker.sqlite",
-        result_backend=f"db+sqlite:///{tmp_path}/results.sqlite",
-        queue="priority-test",
-    )
-    upgrade(s.database_url)
-    monkeypatch.setattr(tasks, "settings", s)
-    old = {k: celery.conf[k] for k in ("broker_url", "result_backend", "task_default_queue")}
-    celery.conf.update(
-        broker_url=s.broker_url, result_backend=s.result_backend, task_default_queue=s.queue
-    )
-    celery.__dict__.pop("backend", None)
-    celery._after_fork()  # drop the producer pool another test bound to its own broker
     sv = OrderedSolver()
-    sv.install(monkeypatch)
-    yield s, sv
-    celery.conf.update(old)
-    celery.__dict__.pop("backend", None)
-    celery._after_fork()
+    with embedded_celery(tmp_path, monkeypatch, "priority-test", sv) as s:
+        yield s, sv
 
 
 @pytest.mark.timeout(120)

@@ -5,6 +5,9 @@ SQLite result backend (the defaults of ``coroflow serve``), a real Celery worker
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
 
 import pytest
 from celery.contrib.testing.worker import start_worker
@@ -23,13 +26,18 @@ from worker import tasks
 from worker.celery_app import celery
 
 
-@pytest.fixture
-def embedded(tmp_path, monkeypatch):
+@contextmanager
+def embedded_celery(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, queue: str, solver: Solver
+) -> Iterator[Settings]:
+    """The worker's Celery app pointed at an embedded transport in ``tmp_path`` (kombu's
+    SQLAlchemy transport and the SQLite result backend, a migrated SQLite database), with
+    ``solver``'s stand-in stages installed; the app's configuration is restored after."""
     s = Settings(
         database_url=f"sqlite:///{tmp_path}/db.sqlite",
         broker_url=f"sqla+sqlite:///{tmp_path}/broker.sqlite",
         result_backend=f"db+sqlite:///{tmp_path}/results.sqlite",
-        queue="embedded-test",
+        queue=queue,
     )
     upgrade(s.database_url)
     monkeypatch.setattr(tasks, "settings", s)
@@ -38,11 +46,21 @@ def embedded(tmp_path, monkeypatch):
         broker_url=s.broker_url, result_backend=s.result_backend, task_default_queue=s.queue
     )
     celery.__dict__.pop("backend", None)  # rebuilt from the new URL
+    celery._after_fork()  # drop a producer pool another test bound to its own broker
+    solver.install(monkeypatch)
+    try:
+        yield s
+    finally:
+        celery.conf.update(old)
+        celery.__dict__.pop("backend", None)
+        celery._after_fork()
+
+
+@pytest.fixture
+def embedded(tmp_path, monkeypatch):
     sv = Solver()
-    sv.install(monkeypatch)
-    yield s, sv
-    celery.conf.update(old)
-    celery.__dict__.pop("backend", None)
+    with embedded_celery(tmp_path, monkeypatch, "embedded-test", sv) as s:
+        yield s, sv
 
 
 @pytest.mark.timeout(180)
