@@ -10,7 +10,6 @@ a case cancelled while queued. The 2D case dominates the time.
 from __future__ import annotations
 
 import os
-import socket
 import subprocess
 import sys
 import time
@@ -31,6 +30,7 @@ from app.queue import build_celery, plan_task_ids
 from app.settings import Settings
 from solver.pipeline.stages import OneDStage
 from solver.spec import EXAMPLE_CASE
+from tests.service_paths.procs import free_port, wait_until_up
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(1500)]
 
@@ -57,12 +57,6 @@ class Stack:
             )[-6000:]
             for name, p in self.logs.items()
         )
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def insert_lost_case(pg_url: str, tenant_name: str) -> str:
@@ -133,16 +127,7 @@ def stack(pg_url, redis_url, tmp_path_factory) -> Stack:
                 subprocess.Popen(cmd, cwd=tmp, env=env, stdout=log, stderr=subprocess.STDOUT)
             )
         url = f"http://127.0.0.1:{port}"
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                if httpx.get(f"{url}/healthz", timeout=2).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                pass
-            if time.monotonic() > deadline or procs[1].poll() is not None:
-                pytest.fail("API did not start:\n" + logs["api"].read_text())
-            time.sleep(0.3)
+        wait_until_up(url, procs[1], 60, logs["api"])
         yield Stack(url, key, pg_url, settings, logs, lost)
     finally:
         for p in procs:

@@ -30,6 +30,21 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def wait_until_up(
+    url: str, proc: subprocess.Popen, timeout_s: float, log: Path, path: str = "/healthz"
+) -> None:
+    """Poll ``url + path`` until it answers 200; fail with ``log``'s text if ``proc``
+    exits first or ``timeout_s`` passes."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        with suppress(httpx.HTTPError):
+            if httpx.get(f"{url}{path}", timeout=5).status_code == 200:
+                return
+        assert proc.poll() is None, f"{proc.args} exited with {proc.returncode}\n{log.read_text()}"
+        assert time.monotonic() < deadline, f"{path} not 200 in {timeout_s} s\n{log.read_text()}"
+        time.sleep(0.3)
+
+
 def embedded_env(tmp: Path, **settings: str) -> dict[str, str]:
     """The caller's environment without any COROFLOW_* variable, plus the embedded
     database, broker and result backend as SQLite files in ``tmp``."""
@@ -179,16 +194,7 @@ def serve(tmp: Path, ready_timeout_s: float = 120, **settings: str) -> Iterator[
         )
     svc = Service(proc, f"http://127.0.0.1:{port}", tmp, env, log)
     try:
-        deadline = time.monotonic() + ready_timeout_s
-        while True:
-            with suppress(httpx.HTTPError):
-                if httpx.get(f"{svc.url}/readyz", timeout=5).status_code == 200:
-                    break
-            assert proc.poll() is None, f"serve exited with {proc.returncode}\n{svc.tail()}"
-            assert time.monotonic() < deadline, (
-                f"/readyz not 200 in {ready_timeout_s} s\n{svc.tail()}"
-            )
-            time.sleep(0.3)
+        wait_until_up(svc.url, proc, ready_timeout_s, log, path="/readyz")
         keys = run_cli(["keys", "create", "--tenant", "t"], tmp, env, timeout_s=60)
         assert keys.returncode == 0, keys.stderr
         svc.key = keys.stdout.strip().splitlines()[-1]

@@ -29,6 +29,7 @@ from tests.service_paths.procs import (
     kill_session,
     serve,
     session_members,
+    wait_until_up,
     worker_ready,
 )
 
@@ -137,15 +138,7 @@ def broken_api(svc):
         )
     try:
         url = f"http://127.0.0.1:{port}"
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                if httpx.get(f"{url}/healthz", timeout=5).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                pass
-            assert api.poll() is None and time.monotonic() < deadline, log.read_text()
-            time.sleep(0.3)
+        wait_until_up(url, api, 60, log)
         yield url, log
     finally:
         kill_session(api.pid)
