@@ -122,9 +122,15 @@ def enqueue(session: Session, enqueuer: Enqueuer, case: Case) -> bool:
     return True
 
 
+def fresh_plan(case: Case) -> dict[str, str]:
+    """New task ids for a stored case's whole canvas (a re-send: a late copy of an old
+    message then does nothing, its id being no longer in the plan)."""
+    spec = case.inputs
+    return plan_task_ids(spec["fidelity"], [r["model"] for r in spec["rheology"]])
+
+
 def create_case(
     session: Session,
-    enqueuer: Enqueuer,
     tenant_id: str,
     spec: CaseSpec,
     idempotency_key: str | None,
@@ -240,12 +246,10 @@ def requeue_stale(
     ).all()
     count = 0
     for case in stale:
-        spec = case.inputs
-        plan = plan_task_ids(spec["fidelity"], [r["model"] for r in spec["rheology"]])
         moved = session.execute(
             update(Case)
             .where(Case.id == case.id, Case.status == CaseState.QUEUED)
-            .values(task_ids=plan, enqueued_at=None)
+            .values(task_ids=fresh_plan(case), enqueued_at=None)
         )
         session.commit()
         if rows_changed(moved):

@@ -28,10 +28,10 @@ from sqlalchemy import or_, select, update
 from sqlalchemy.orm import Session
 
 from app import broker_inspect
-from app.cases import enqueue
+from app.cases import enqueue, fresh_plan
 from app.db import rows_changed, session_scope
 from app.models import Case, CaseStage, utcnow
-from app.queue import Enqueuer, plan_task_ids
+from app.queue import Enqueuer
 from app.settings import Settings
 from solver.vocabulary import CaseState, Stage
 
@@ -64,11 +64,6 @@ def lost_reason(attempts: int, stage: str) -> str:
         "died or stopped renewing its lease (killed, out of memory, host lost). Check the "
         "workers' logs and memory, or coarsen the case's numerics, then submit it again."
     )
-
-
-def _fresh_plan(case: Case) -> dict[str, str]:
-    spec = case.inputs
-    return plan_task_ids(spec["fidelity"], [r["model"] for r in spec["rheology"]])
 
 
 def _pending_task_ids(session: Session, case: Case) -> list[str]:
@@ -140,7 +135,7 @@ def reap_expired(
             .values(
                 status=CaseState.QUEUED,
                 stage=Stage.QUEUED,
-                task_ids=_fresh_plan(case),
+                task_ids=fresh_plan(case),
                 enqueued_at=None,
                 attempts=attempts,
                 lease_owner=None,
@@ -185,7 +180,7 @@ def resend_lost(
                 Case.status == CaseState.QUEUED,
                 Case.enqueued_at == case.enqueued_at,
             )
-            .values(task_ids=_fresh_plan(case), enqueued_at=None)
+            .values(task_ids=fresh_plan(case), enqueued_at=None)
         )
         session.commit()
         if rows_changed(moved):

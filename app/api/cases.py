@@ -82,7 +82,6 @@ def submit_case(
     response: Response,
     settings: SettingsDep,
     session: SessionDep,
-    enqueuer: EnqueuerDep,
     tenant: TenantDep,
     spec: Annotated[
         CaseSpec,
@@ -108,7 +107,7 @@ def submit_case(
         check_submission_limits(session, tenant.id, settings)
     _network_checks(request, spec)
     try:
-        created = svc.create_case(session, enqueuer, tenant.id, spec, idempotency_key)
+        created = svc.create_case(session, tenant.id, spec, idempotency_key)
     except svc.IdempotencyConflict:
         raise ProblemError(
             422,

@@ -57,14 +57,14 @@ def test_a_commit_wakes_the_dispatcher_and_a_failed_send_waits_for_the_next_scan
     d.start()
     try:
         with session_scope(url) as s:
-            first = create_case(s, rec, tid, SPEC, None).case.id
+            first = create_case(s, tid, SPEC, None).case.id
         deadline = time.monotonic() + 5
         while first not in rec.sent:
             assert time.monotonic() < deadline, "the commit did not wake the dispatcher"
             time.sleep(0.01)
         rec.fail = True
         with session_scope(url) as s:
-            second = create_case(s, rec, tid, SPEC, None).case.id
+            second = create_case(s, tid, SPEC, None).case.id
         time.sleep(0.5)
         with session_scope(url) as s:
             assert s.get(Case, second).enqueued_at is None  # kept for the next scan
@@ -88,7 +88,7 @@ def test_two_dispatchers_on_postgresql_send_each_case_once(pg_schema_url):
     rec = Recorder(delay_s=0.01)  # a send takes a while: the two overlap
     for _ in range(30):
         with session_scope(pg_schema_url) as s:
-            create_case(s, rec, tid, SPEC, None)
+            create_case(s, tid, SPEC, None)
 
     def run() -> None:
         with session_factory(pg_schema_url)() as s:

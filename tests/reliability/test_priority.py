@@ -65,9 +65,7 @@ def test_a_running_cases_finalize_runs_before_the_next_cases_first_stage(embedde
         body = {**EXAMPLE_CASE, "fidelity": "1d", "lesion": {**EXAMPLE_CASE["lesion"]}}
         body["lesion"]["severity_percent"] = 40.0 + k
         with session_scope(settings.database_url) as s:
-            ids.append(
-                create_case(s, enqueuer, tenant_id, CaseSpec.model_validate(body), None).case.id
-            )
+            ids.append(create_case(s, tenant_id, CaseSpec.model_validate(body), None).case.id)
     with session_scope(settings.database_url) as s:
         assert dispatch_pending(s, enqueuer) == (N, 0)  # all N waiting in the queue
     with start_worker(

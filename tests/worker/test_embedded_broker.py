@@ -86,7 +86,7 @@ def test_chain_chord_runs_over_the_embedded_transport(embedded):
             )
         enqueuer = CeleryEnqueuer(settings, celery)
         with session_scope(settings.database_url) as s:
-            case_id = create_case(s, enqueuer, tenant_id, spec, None).case.id
+            case_id = create_case(s, tenant_id, spec, None).case.id
         with session_scope(settings.database_url) as s:  # what the API's dispatcher does
             assert dispatch_pending(s, enqueuer) == (1, 0)
         deadline = time.monotonic() + 120
