@@ -7,14 +7,14 @@ import hashlib
 import json
 import logging
 from dataclasses import dataclass
-from datetime import UTC, datetime, timedelta
+from datetime import datetime, timedelta
 
 from sqlalchemy import func, or_, select, update
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from app import dispatcher, result_store
-from app.db import rows_changed
+from app.db import as_utc, db_time, rows_changed
 from app.models import Case, utcnow
 from app.queue import Enqueuer, plan_task_ids
 from app.schemas import CaseLinks, CaseStatus
@@ -47,30 +47,8 @@ def request_hash(spec: CaseSpec) -> str:
     return hashlib.sha256(canonical.encode()).hexdigest()
 
 
-def _aware(dt: datetime) -> datetime:
-    """SQLite returns naive datetimes; everything stored is UTC."""
-    return dt.replace(tzinfo=UTC) if dt.tzinfo is None else dt
-
-
 def _aware_or_none(dt: datetime | None) -> datetime | None:
-    return None if dt is None else _aware(dt)
-
-
-def _utc_filter(dt: datetime, dialect: str) -> datetime:
-    """A filter bound in UTC (naive for SQLite, which stores naive UTC); out-of-range
-    offsets near year 1 or 9999 are clamped instead of overflowing."""
-    if dt.tzinfo is not None:
-        try:
-            dt = dt.astimezone(UTC)
-        except OverflowError:
-            dt = (
-                datetime.min.replace(tzinfo=UTC)
-                if dt.year < 5000
-                else datetime.max.replace(tzinfo=UTC)
-            )
-    else:
-        dt = dt.replace(tzinfo=UTC)
-    return dt.replace(tzinfo=None) if dialect == "sqlite" else dt
+    return None if dt is None else as_utc(dt)
 
 
 def status_of(case: Case) -> CaseStatus:
@@ -85,8 +63,8 @@ def status_of(case: Case) -> CaseStatus:
         fidelity=Fidelity(spec.get("fidelity", Fidelity.ONED_AXISYM)),
         rheology=[Rheology(r["model"]) for r in spec.get("rheology", [])],
         solver_version=case.solver_version,
-        created_at=_aware(case.created_at),
-        updated_at=_aware(case.updated_at),
+        created_at=as_utc(case.created_at),
+        updated_at=as_utc(case.updated_at),
         started_at=_aware_or_none(case.started_at),
         finished_at=_aware_or_none(case.finished_at),
         links=CaseLinks(
@@ -180,14 +158,13 @@ def list_cases(
     limit: int,
     offset: int,
 ) -> tuple[list[Case], int]:
-    dialect = session.get_bind().dialect.name
     conds = [Case.tenant_id == tenant_id]
     if status:
         conds.append(Case.status == status)
     if created_after:
-        conds.append(Case.created_at >= _utc_filter(created_after, dialect))
+        conds.append(Case.created_at >= db_time(session, created_after))
     if created_before:
-        conds.append(Case.created_at < _utc_filter(created_before, dialect))
+        conds.append(Case.created_at < db_time(session, created_before))
     total = session.scalar(select(func.count()).select_from(Case).where(*conds)) or 0
     rows = session.scalars(
         select(Case)
@@ -234,7 +211,7 @@ def requeue_stale(
     """Enqueue again the cases still queued: never sent (enqueue failed, older than
     ``grace_s``) or sent more than ``older_than_s`` ago without starting. Each gets a
     fresh task plan, so a late copy of the old message does nothing."""
-    now = _utc_filter(utcnow(), session.get_bind().dialect.name)
+    now = db_time(session, utcnow())
     stale = session.scalars(
         select(Case).where(
             Case.status == CaseState.QUEUED,

@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterator
 from contextlib import contextmanager
+from datetime import UTC, datetime
 from functools import lru_cache
 from typing import Any, cast
 
@@ -83,3 +84,27 @@ def rows_changed(result: Result[Any]) -> int:
     """Rows matched by an UPDATE or DELETE (``Session.execute`` types its result as the
     generic ``Result``; for those statements it is a ``CursorResult``)."""
     return cast(CursorResult[Any], result).rowcount
+
+
+def as_utc(dt: datetime) -> datetime:
+    """A stored time as an aware UTC datetime (SQLite gives naive datetimes back;
+    everything is stored in UTC)."""
+    return dt.replace(tzinfo=UTC) if dt.tzinfo is None else dt
+
+
+def db_time(session: Session, dt: datetime) -> datetime:
+    """A time as this database compares it: UTC, naive for SQLite (which stores naive
+    UTC). A naive ``dt`` is taken as UTC; an offset that overflows near year 1 or 9999
+    is clamped instead."""
+    if dt.tzinfo is not None:
+        try:
+            dt = dt.astimezone(UTC)
+        except OverflowError:
+            dt = (
+                datetime.min.replace(tzinfo=UTC)
+                if dt.year < 5000
+                else datetime.max.replace(tzinfo=UTC)
+            )
+    else:
+        dt = dt.replace(tzinfo=UTC)
+    return dt.replace(tzinfo=None) if session.get_bind().dialect.name == "sqlite" else dt

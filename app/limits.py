@@ -22,6 +22,7 @@ from datetime import UTC, datetime, timedelta
 from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
+from app.db import as_utc, db_time
 from app.models import Case
 from app.problems import ProblemError
 from app.schemas import FieldError
@@ -123,16 +124,6 @@ class BodyLimit:
         await self.app(scope, replay, send)
 
 
-def _now_for(session: Session) -> datetime:
-    """Now in UTC, naive for SQLite (which stores naive UTC)."""
-    now = datetime.now(UTC)
-    return now.replace(tzinfo=None) if session.get_bind().dialect.name == "sqlite" else now
-
-
-def _aware(dt: datetime) -> datetime:
-    return dt.replace(tzinfo=UTC) if dt.tzinfo is None else dt
-
-
 def is_replay(session: Session, tenant_id: str, idempotency_key: str | None) -> bool:
     """The tenant already has a case under this Idempotency-Key (a replay is never limited)."""
     if idempotency_key is None:
@@ -174,7 +165,7 @@ def check_submission_limits(session: Session, tenant_id: str, settings: Settings
             )
     if settings.submission_rate_limit > 0:
         window = timedelta(seconds=settings.submission_rate_window_s)
-        now = _now_for(session)
+        now = db_time(session, datetime.now(UTC))
         recent = (
             select(Case.created_at)
             .where(Case.tenant_id == tenant_id, Case.created_at >= now - window)
@@ -187,7 +178,7 @@ def check_submission_limits(session: Session, tenant_id: str, settings: Settings
         ).one()
         if count >= settings.submission_rate_limit:
             # the window frees a slot when the oldest of the last `limit` cases leaves it
-            wait = (_aware(oldest) + window - _aware(now)).total_seconds() if oldest else 1.0
+            wait = (as_utc(oldest) + window - as_utc(now)).total_seconds() if oldest else 1.0
             raise _too_many(
                 f"This tenant submitted {count} cases in the last "
                 f"{settings.submission_rate_window_s} s, the most allowed is "

@@ -23,12 +23,12 @@ import hmac
 import re
 import secrets
 from dataclasses import dataclass
-from datetime import UTC, datetime, timedelta
+from datetime import datetime, timedelta
 
 from sqlalchemy import delete, or_, select, update
 from sqlalchemy.orm import Session
 
-from app.db import rows_changed
+from app.db import as_utc, rows_changed
 from app.models import ApiKey, DashboardSession, Tenant, utcnow
 from app.settings import Settings
 
@@ -69,11 +69,6 @@ def csrf_token(sid: str) -> str:
 
 def csrf_ok(active: ActiveSession, submitted: str | None) -> bool:
     return submitted is not None and hmac.compare_digest(active.csrf, submitted)
-
-
-def aware(dt: datetime) -> datetime:
-    """SQLite gives naive datetimes back (stored as UTC)."""
-    return dt if dt.tzinfo is not None else dt.replace(tzinfo=UTC)
 
 
 def _new_row(
@@ -143,25 +138,25 @@ def resolve(
         row.revoked_at is not None
         or key.revoked_at is not None
         or key.tenant_id != row.tenant_id
-        or aware(row.expires_at) <= now
-        or aware(row.last_seen_at) + idle <= now
+        or as_utc(row.expires_at) <= now
+        or as_utc(row.last_seen_at) + idle <= now
     ):
         return None
     age = timedelta(seconds=settings.dashboard_rotate_after_s)
-    if may_rotate and aware(row.created_at) + age <= now:
+    if may_rotate and as_utc(row.created_at) + age <= now:
         rotated = rotate(session, row, now)
         if rotated is not None:
             new_token, new_row = rotated
             return ActiveSession(
-                new_row.id, tenant, key.id, aware(new_row.expires_at), new_token=new_token
+                new_row.id, tenant, key.id, as_utc(new_row.expires_at), new_token=new_token
             )
         # a concurrent request rotated it a moment ago: this request was still valid
-        return ActiveSession(row.id, tenant, key.id, aware(row.expires_at))
+        return ActiveSession(row.id, tenant, key.id, as_utc(row.expires_at))
     session.execute(
         update(DashboardSession).where(DashboardSession.id == sid).values(last_seen_at=now)
     )
     session.commit()
-    return ActiveSession(row.id, tenant, key.id, aware(row.expires_at))
+    return ActiveSession(row.id, tenant, key.id, as_utc(row.expires_at))
 
 
 def rotate(
@@ -181,7 +176,7 @@ def rotate(
     if not won:
         session.rollback()
         return None
-    token, new_row = _new_row(row.tenant_id, row.api_key_id, aware(row.expires_at), now)
+    token, new_row = _new_row(row.tenant_id, row.api_key_id, as_utc(row.expires_at), now)
     session.add(new_row)
     session.commit()
     return token, new_row

@@ -22,14 +22,14 @@ from __future__ import annotations
 import logging
 import threading
 from dataclasses import dataclass, field
-from datetime import datetime, timedelta
+from datetime import timedelta
 
 from sqlalchemy import or_, select, update
 from sqlalchemy.orm import Session
 
 from app import broker_inspect
 from app.cases import enqueue, fresh_plan
-from app.db import rows_changed, session_scope
+from app.db import db_time, rows_changed, session_scope
 from app.models import Case, CaseStage, utcnow
 from app.queue import Enqueuer
 from app.settings import Settings
@@ -51,11 +51,6 @@ class Reaped:
 
     def total(self) -> int:
         return len(self.resumed) + len(self.failed) + len(self.resent)
-
-
-def _now(session: Session) -> datetime:
-    now = utcnow()
-    return now.replace(tzinfo=None) if session.get_bind().dialect.name == "sqlite" else now
 
 
 def lost_reason(attempts: int, stage: str) -> str:
@@ -84,7 +79,7 @@ def reap_expired(
     view: broker_inspect.BrokerView | None,
     report: Reaped,
 ) -> None:
-    now = _now(session)
+    now = db_time(session, utcnow())
     lease = timedelta(seconds=settings.lease_s)
     expired = session.scalars(
         select(Case).where(
@@ -165,7 +160,7 @@ def resend_lost(
     report: Reaped,
 ) -> None:
     """Queued cases sent a while ago whose first message the broker does not hold."""
-    before = _now(session) - timedelta(seconds=settings.lost_message_after_s)
+    before = db_time(session, utcnow()) - timedelta(seconds=settings.lost_message_after_s)
     sent = session.scalars(
         select(Case).where(Case.status == CaseState.QUEUED, Case.enqueued_at < before)
     ).all()

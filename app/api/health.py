@@ -14,6 +14,7 @@ from fastapi import APIRouter
 from sqlalchemy import func, select, text
 from sqlalchemy.orm import Session
 
+from app.db import db_time
 from app.deps import EnqueuerDep, SessionDep, SettingsDep
 from app.models import WorkerRow, utcnow
 from app.problems import ProblemError, problem_responses
@@ -29,9 +30,7 @@ def healthz() -> Health:
 
 def live_workers(session: Session, stale_s: float) -> int:
     """Worker processes whose row was renewed in the last ``stale_s`` seconds."""
-    since = utcnow() - timedelta(seconds=stale_s)
-    if session.get_bind().dialect.name == "sqlite":
-        since = since.replace(tzinfo=None)
+    since = db_time(session, utcnow() - timedelta(seconds=stale_s))
     return session.scalar(select(func.count()).where(WorkerRow.last_seen_at > since)) or 0
 
 

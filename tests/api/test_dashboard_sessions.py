@@ -19,7 +19,7 @@ from fastapi.testclient import TestClient
 from sqlalchemy import select
 
 from app import sessions
-from app.db import session_scope
+from app.db import as_utc, session_scope
 from app.keys import create_key, revoke_key
 from app.main import create_app
 from app.migrate import upgrade
@@ -200,7 +200,7 @@ def test_use_keeps_a_session_alive_within_the_idle_timeout(client, tenant_key, s
     age(settings.database_url, token, last_seen_at=settings.dashboard_idle_timeout_s - 60)
     assert page(client, token).status_code == 200
     row = row_of(settings.database_url, token)
-    assert utcnow() - sessions.aware(row.last_seen_at) < timedelta(seconds=30)  # use recorded
+    assert utcnow() - as_utc(row.last_seen_at) < timedelta(seconds=30)  # use recorded
 
 
 def test_absolute_timeout_whatever_the_use(client, tenant_key, settings):
