@@ -83,23 +83,25 @@ INDEX_KEYS: tuple[str, ...] = ("condition", "rheology", "fidelity")
 """The fields that identify an index row within a case (stored as columns)."""
 
 
-def index_columns() -> list[tuple[str, Column]]:
-    """(field name, column) of every IndexSet field shown in the tables, in order."""
+def _table_columns() -> tuple[tuple[str, Column], ...]:
     out = []
     for name, info in IndexSet.model_fields.items():
         column = next((m for m in info.metadata if isinstance(m, Column)), None)
         if column is not None:
             out.append((name, column))
-    return out
+    return tuple(out)
+
+
+INDEX_COLUMNS: tuple[tuple[str, Column], ...] = _table_columns()
+"""(field name, column) of every IndexSet field shown in the tables, in order."""
 
 
 def index_cells(row: IndexSet) -> list[str]:
-    """The row's table cells (:func:`index_columns`); '-' where a value is None."""
-    cells = []
-    for name, column in index_columns():
-        value = getattr(row, name)
-        cells.append("-" if value is None else column.fmt.format(value))
-    return cells
+    """The row's table cells (:data:`INDEX_COLUMNS`); '-' where a value is None."""
+    return [
+        "-" if (value := getattr(row, name)) is None else column.fmt.format(value)
+        for name, column in INDEX_COLUMNS
+    ]
 
 
 class Waveform(ResultModel):

@@ -23,8 +23,10 @@ from app.keys import tenant_for_token
 from app.logging_setup import bind_log_context
 from app.settings import Settings
 from app.validation import Offset, StatusText
-from solver.results import index_cells, index_columns
+from solver.results import INDEX_COLUMNS, index_cells
 from solver.vocabulary import CaseState, WaveformQuantity
+
+COLUMN_NAMES: tuple[str, ...] = tuple(name for name, _ in INDEX_COLUMNS)
 
 COOKIE = "coroflow_session"
 LEGACY_COOKIE = "coroflow_key"
@@ -221,11 +223,8 @@ def case_page(
             "csrf": active.csrf,
             "case": svc.status_of(case),
             "inputs": case.inputs,
-            "columns": [column.label for _, column in index_columns()],
-            "rows": [
-                (r, list(zip([n for n, _ in index_columns()], index_cells(r), strict=True)))
-                for r in indices
-            ],
+            "columns": [column.label for _, column in INDEX_COLUMNS],
+            "rows": [(r, list(zip(COLUMN_NAMES, index_cells(r), strict=True))) for r in indices],
             "plots": plots,
         },
     )

@@ -5,13 +5,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from solver.results import CaseResult, index_cells, index_columns, waveforms_csv
+from solver.results import INDEX_COLUMNS, CaseResult, index_cells, waveforms_csv
 
 
 def indices_table(res: CaseResult) -> str:
     """A fixed-width table of the index rows (mmHg, ml/s): the columns that
     :class:`~solver.results.IndexSet` marks for tables."""
-    head = [column.label for _, column in index_columns()]
+    head = [column.label for _, column in INDEX_COLUMNS]
     body = [index_cells(r) for r in res.indices]
     widths = [max(len(h), *(len(b[i]) for b in body)) for i, h in enumerate(head)]
     lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))]
