@@ -80,7 +80,18 @@ class OneDStage(JsonDataclass):
 
 
 @dataclass
-class LesionStage(JsonDataclass):
+class _OfOneRheology(JsonDataclass):
+    """Base of the stage outputs of one rheology: ``rheology`` is kept as the enum
+    member whatever a constructor was given (a plain name serialises the same)."""
+
+    rheology: Rheology
+
+    def __post_init__(self) -> None:
+        self.rheology = Rheology(self.rheology)
+
+
+@dataclass
+class LesionStage(_OfOneRheology):
     """The lesion's steady 2D pressure-drop curves for one rheology (quasi_steady.py).
 
     Attributes:
@@ -95,7 +106,6 @@ class LesionStage(JsonDataclass):
         flow_field: a coarse velocity field at the largest flow solved, for figures.
     """
 
-    rheology: Rheology
     solved_m3_s: FloatArray
     dp_ab_pa: FloatArray
     dp_bo_pa: FloatArray
@@ -104,12 +114,9 @@ class LesionStage(JsonDataclass):
     summary: dict[str, Any] = field(default_factory=dict)
     flow_field: dict[str, Any] = field(default_factory=dict)
 
-    def __post_init__(self) -> None:
-        self.rheology = Rheology(self.rheology)
-
 
 @dataclass
-class TwoWayStage(JsonDataclass):
+class TwoWayStage(_OfOneRheology):
     """The 1D network re-run with one rheology's 2D lesion loss (two_way.py).
 
     Attributes:
@@ -118,16 +125,12 @@ class TwoWayStage(JsonDataclass):
         fit: the lumped law fitted to the 2D loss and the flows before and after.
     """
 
-    rheology: Rheology
     oned: OneDStage
     fit: dict[str, Any] = field(default_factory=dict)
 
-    def __post_init__(self) -> None:
-        self.rheology = Rheology(self.rheology)
-
 
 @dataclass
-class AxisymStage(JsonDataclass):
+class AxisymStage(_OfOneRheology):
     """Output of the 2D stage for one rheology.
 
     Attributes:
@@ -139,11 +142,7 @@ class AxisymStage(JsonDataclass):
         warnings: messages for the user.
     """
 
-    rheology: Rheology
     traces: dict[Condition, Trace]
     statistics: dict[str, Any] = field(default_factory=dict)
     flow_field: dict[str, Any] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
-
-    def __post_init__(self) -> None:
-        self.rheology = Rheology(self.rheology)
