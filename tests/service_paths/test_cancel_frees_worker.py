@@ -25,26 +25,11 @@ import time
 import pytest
 
 from tests.service_paths.procs import serve, worker_ready
+from tests.service_paths.test_time_limits import QUICK_1D, SLOW_1D
 
 pytestmark = pytest.mark.timeout(300)
 
 FREED_WITHIN_S = 10.0
-
-SLOW_1D = {
-    "lesion": {"vessel": "lad_proximal", "severity_percent": 70.0, "length_mm": 10.0},
-    "fidelity": "1d",
-    "numerics": {
-        "oned_points_per_segment": 300,
-        "oned_max_cycles": 40,
-        "oned_periodic_tolerance_mmhg": 0.01,
-    },
-}
-
-QUICK_1D = {
-    "lesion": {"vessel": "lad_proximal", "severity_percent": 50.0, "length_mm": 10.0},
-    "fidelity": "1d",
-    "numerics": {"oned_points_per_segment": 10, "oned_periodic_tolerance_mmhg": 5.0},
-}
 
 
 def test_cancel_during_the_1d_stage_frees_the_worker(tmp_path) -> None:
